@@ -1,0 +1,1 @@
+"""morphdev's Hydra config tree (a package so that an installed wheel finds it)."""

@@ -1,0 +1,119 @@
+"""Engine-neutral description of a robot body.
+
+A body is plain data: a tree of box-shaped links joined by one-degree-of-freedom joints,
+every frame aligned with the world axes at zero joint positions (no rotations), so that
+each backend (MuJoCo, pybullet, DART, ...) can compile it with its own builder.
+
+Conventions:
+- Link frame origin = the anchor of the joint that connects the link to its parent, given
+  in the parent's frame (``Link.origin``). The root link's origin is its start position.
+- ``Link.center`` is the box centre in the link's own frame; ``Link.size`` its full extents.
+- ``Joint.axis`` is a unit vector in the parent frame (= the child frame at zero).
+- A joint whose ``role`` is ``"control"`` is driven by the learner's controller (one
+  controller output each, in ``Body.controlled`` order); a ``"growth"`` joint is held at
+  ``Body.extension`` by a position servo (the growth setpoint).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+Vec3 = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A one-degree-of-freedom actuated joint with a position servo."""
+
+    name: str
+    kind: Literal["revolute", "prismatic"]
+    axis: Vec3
+    lower: float  # rad or m
+    upper: float  # rad or m
+    max_effort: float  # N m (revolute) or N (prismatic): the servo's cap
+    role: Literal["control", "growth"] = "control"
+
+
+@dataclass(frozen=True)
+class Link:
+    """A rigid box. ``joint`` is None only for the root (a free-floating base)."""
+
+    name: str
+    parent: str | None
+    origin: Vec3
+    size: Vec3
+    center: Vec3
+    mass: float
+    joint: Joint | None = None
+
+
+@dataclass(frozen=True)
+class Body:
+    """A whole robot at one growth stage.
+
+    ``links`` lists parents before children; ``links[0]`` is the root. ``front`` is the point
+    whose forward displacement is the fitness, in the root frame. ``start_height`` is the
+    root's start z (already raised by the growth extension).
+    """
+
+    name: str
+    links: tuple[Link, ...]
+    start_height: float
+    extension: float
+    front: Vec3
+    stage: float = 0.0
+    friction: float = 1.0
+    params: dict = field(default_factory=dict, compare=False, hash=False)
+
+    @property
+    def root(self) -> Link:
+        return self.links[0]
+
+    @property
+    def joints(self) -> list[tuple[Link, Joint]]:
+        """(child link, joint) pairs in link order."""
+        return [(link, link.joint) for link in self.links if link.joint is not None]
+
+    @property
+    def controlled(self) -> list[Joint]:
+        """The joints driven by the controller, in controller-output order."""
+        return [j for _, j in self.joints if j.role == "control"]
+
+    @property
+    def growth_joints(self) -> list[Joint]:
+        return [j for _, j in self.joints if j.role == "growth"]
+
+    @property
+    def n_controls(self) -> int:
+        return len(self.controlled)
+
+    @property
+    def total_mass(self) -> float:
+        return float(sum(link.mass for link in self.links))
+
+    def link(self, name: str) -> Link:
+        for link in self.links:
+            if link.name == name:
+                return link
+        raise KeyError(name)
+
+    def control_ranges(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of the controlled joints, as arrays."""
+        lo = np.array([j.lower for j in self.controlled], dtype=float)
+        hi = np.array([j.upper for j in self.controlled], dtype=float)
+        return lo, hi
+
+    def targets_from_unit(self, unit: np.ndarray) -> np.ndarray:
+        """Map controller outputs in [0, 1] (last axis = controlled joints) to joint targets.
+
+        o = 0 gives the lower limit, o = 1 the upper, linearly in between (the authors' code
+        maps the unsigned sigmoid onto [-90, +90] degrees this way).
+        """
+        lo, hi = self.control_ranges()
+        return lo + np.clip(unit, 0.0, 1.0) * (hi - lo)
+
+    def key(self) -> tuple:
+        """A hashable identity: backends cache compiled models by it."""
+        return (self.name, self.links, self.start_height, self.extension, self.front, self.friction)

@@ -1,0 +1,105 @@
+"""The Evaluator interface: runs a generation's episodes on a simulator, returns fitness.
+
+An evaluator is given a :class:`SimulatorSpec` (plain data: the backend's registry name and
+its config as a dict, plus the episode config), never a simulator object, so that worker
+processes, threads or remote machines can each rebuild their own backend from it.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .body import Body
+from .episode import EpisodeConfig, fitness_from, open_loop_inputs
+from .learner import Candidates
+from .simulator import BatchResult, Simulator
+
+
+@dataclass
+class SimulatorSpec:
+    """How to build a simulator anywhere: registry name, config dict, episode dict."""
+
+    name: str
+    config: dict = field(default_factory=dict)
+    episode: dict = field(default_factory=dict)
+
+    def build(self) -> Simulator:
+        """Build the simulator in this process from the registry (entry points)."""
+        from .registry import get_registry
+
+        return get_registry().build("simulator", self.name, self.config, episode=EpisodeConfig(**self.episode))
+
+
+@dataclass
+class Evaluation:
+    """Fitness of a generation, plus which episodes blew up."""
+
+    fitness: np.ndarray
+    unstable: np.ndarray
+    raw: BatchResult | None = None
+
+
+class Evaluator(ABC):
+    """Constructed as ``cls(config, spec)``; ``close()`` releases workers."""
+
+    def __init__(self, config: Any, spec: SimulatorSpec):
+        self.config = config
+        self.spec = spec
+        self.episode = EpisodeConfig(**spec.episode)
+        self.inputs = open_loop_inputs(self.episode)
+
+    def evaluate(self, body: Body, candidates: Candidates) -> Evaluation:
+        """Fitness of every candidate on ``body``.
+
+        Open-loop candidates: the whole population's targets are computed here, in the
+        calling process, and handed to :meth:`simulate` as one array.
+        """
+        if candidates.open_loop:
+            targets = body.targets_from_unit(candidates.outputs(self.inputs))
+            raw = self.simulate(body, targets)
+        else:
+            raw = self.simulate_closed_loop(body, candidates)
+        fitness, unstable = fitness_from(raw.front_start, raw.front_end, raw.unstable, self.episode)
+        return Evaluation(fitness=fitness, unstable=unstable, raw=raw)
+
+    @abstractmethod
+    def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
+        """Episodes for joint targets [P, control_steps, controls]."""
+
+    def simulate_closed_loop(self, body: Body, candidates: Candidates) -> BatchResult:
+        """Closed-loop episodes, one at a time in this process (the correct, slow path)."""
+        sim = self.local_simulator()
+        parts = []
+        for i in range(candidates.size):
+            policy = candidates.policy(i)
+            lo, hi = body.control_ranges()
+
+            def targets(k: int, obs: np.ndarray, policy=policy) -> np.ndarray:
+                x = np.concatenate([self.inputs[k], obs])
+                return lo + np.clip(policy(x), 0.0, 1.0) * (hi - lo)
+
+            parts.append(sim.simulate_policy(body, targets))
+        return concat_results(parts)
+
+    def local_simulator(self) -> Simulator:
+        """A simulator in this process, built once."""
+        if getattr(self, "_local", None) is None:
+            self._local = self.spec.build()
+        return self._local
+
+    def close(self) -> None:
+        if getattr(self, "_local", None) is not None:
+            self._local.close()
+            self._local = None
+
+
+def concat_results(parts: list[BatchResult]) -> BatchResult:
+    """Join batch results in order."""
+    return BatchResult(
+        front_start=np.concatenate([p.front_start for p in parts]),
+        front_end=np.concatenate([p.front_end for p in parts]),
+        unstable=np.concatenate([p.unstable for p in parts]),
+    )

@@ -1,0 +1,81 @@
+"""The Learner interface: ask for a population of controllers, tell it their fitness.
+
+A learner never sees the simulator. It hands out :class:`Candidates`, which turn the
+episode's inputs into controller outputs in [0, 1] (one per controlled joint); the core maps
+those to joint targets with the body's ranges. Open-loop candidates give the whole
+population's outputs as one array, computed in the main process (no genome is pickled).
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, Callable
+
+import numpy as np
+
+
+class Candidates(ABC):
+    """One generation's controllers, as the evaluator needs them."""
+
+    #: True when outputs depend on time alone (the paper's controllers).
+    open_loop: bool = True
+
+    @property
+    @abstractmethod
+    def size(self) -> int:
+        """Number of controllers."""
+
+    @abstractmethod
+    def outputs(self, inputs: np.ndarray) -> np.ndarray:
+        """Outputs in [0, 1] for the input sequence ``inputs`` [K, I]: shape [size, K, A]."""
+
+    def policy(self, index: int) -> Callable[[np.ndarray], np.ndarray]:
+        """Closed-loop controller ``index``: an input vector -> outputs in [0, 1] [A]."""
+        raise NotImplementedError(f"{type(self).__name__} is open loop only")
+
+
+class Learner(ABC):
+    """A search over controllers, driven by the generation loop with ask/tell.
+
+    Constructed as ``cls(config, n_inputs, n_outputs, seed)``. ``ask`` then ``tell`` once per
+    generation, in that order. ``state``/``load_state`` round-trip everything needed to
+    continue bit-identically, as JSON-compatible data (numbers, strings, lists, dicts).
+    """
+
+    def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
+        self.config = config
+        self.n_inputs = n_inputs
+        self.n_outputs = n_outputs
+        self.seed = seed
+
+    @abstractmethod
+    def ask(self) -> Candidates:
+        """The controllers to evaluate this generation."""
+
+    @abstractmethod
+    def tell(self, fitness: np.ndarray) -> None:
+        """Fitness of the candidates of the last ``ask``, same order; higher is better."""
+
+    @abstractmethod
+    def best(self) -> dict:
+        """The best controller seen so far as plain data, with at least ``fitness``.
+
+        ``controller_from(best())`` must rebuild it (for replay) without the learner.
+        """
+
+    @classmethod
+    @abstractmethod
+    def controller_from(cls, data: dict) -> Candidates:
+        """Rebuild a one-controller :class:`Candidates` from :meth:`best`'s data."""
+
+    def state(self) -> dict:
+        """Everything needed to resume, as JSON-compatible data."""
+        raise NotImplementedError(f"{type(self).__name__} cannot save its state")
+
+    def load_state(self, state: dict) -> None:
+        """Restore what :meth:`state` returned."""
+        raise NotImplementedError(f"{type(self).__name__} cannot restore its state")
+
+    @staticmethod
+    def library_version() -> str:
+        """The learning library's version, for summary.json."""
+        return "none"

@@ -1,0 +1,1 @@
+"""morphdev's built-in plugins, one package each, registered through entry points."""

@@ -1,0 +1,1 @@
+"""morphdev plugin: analysis (being written)."""

@@ -1,0 +1,1 @@
+"""morphdev plugin: cmaes (being written)."""

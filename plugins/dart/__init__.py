@@ -1,0 +1,1 @@
+"""morphdev plugin: dart (being written)."""

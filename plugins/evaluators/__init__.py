@@ -1,0 +1,1 @@
+"""morphdev plugin: evaluators (being written)."""

@@ -1,0 +1,1 @@
+"""morphdev plugin: mujoco (being written)."""

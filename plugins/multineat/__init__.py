@@ -1,0 +1,1 @@
+"""morphdev plugin: multineat (being written)."""

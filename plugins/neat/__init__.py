@@ -1,0 +1,1 @@
+"""morphdev plugin: neat (being written)."""

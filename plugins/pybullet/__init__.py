@@ -1,0 +1,1 @@
+"""morphdev plugin: pybullet (being written)."""

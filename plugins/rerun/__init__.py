@@ -1,0 +1,1 @@
+"""morphdev plugin: rerun (being written)."""
