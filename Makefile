@@ -1,0 +1,31 @@
+# Two commands for users: `make run` (the paper's default experiment) and `make test`.
+# Both create .venv if missing and install the project; both are idempotent.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+# torch is pinned and installed first: an unpinned torch could pull a multi-GB CUDA build.
+TORCH := torch==2.13.0
+ARGS ?=
+
+.PHONY: run test docs bench clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+$(VENV)/.torch: | $(PY)
+	$(PY) -m pip install -q $(TORCH)
+	touch $@
+
+$(VENV)/.installed: pyproject.toml $(VENV)/.torch
+	$(PY) -m pip install -q -e '.[all,test]' $(TORCH)
+	touch $@
+
+run: $(VENV)/.installed
+	$(PY) -m morphdev $(ARGS)
+
+test: $(VENV)/.installed
+	$(PY) -m pytest -q $(ARGS)
+
+clean:
+	rm -rf build dist *.egg-info outputs multirun .pytest_cache

@@ -1,0 +1,47 @@
+# morphdev's primary config: the paper's default run (quadruped, linear growth until
+# generation 60, NEAT with population 50, 300 generations, MuJoCo).
+defaults:
+  - sim: mujoco
+  - morph: quadruped
+  - growth: linear
+  - learner: neat
+  - evaluator: serial
+  - _self_
+
+generations: 300
+seed: 0
+progress: true
+
+# The episode, shared by every backend (spec/PAPER-PROTOCOL.md).
+episode:
+  control_steps: 30
+  control_dt: 0.1
+  physics_dt: 0.005
+  input_amplitude: 2.0
+  input_frequency: 1.0
+  input_time: step   # step: sin(k) at control step k (authors' code); seconds: sin(t)
+  bias: 1.0
+  fitness: forward   # forward: +x displacement of the front; distance: horizontal distance
+  unstable_fitness: -10.0
+  max_travel: 50.0
+
+hydra:
+  job:
+    chdir: false
+  run:
+    dir: outputs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  help:
+    app_name: morphdev
+    header: |
+      morphdev: grow a robot's body while it learns to walk.
+      One run of the paper's experiment by default; -m sweeps (Hydra multirun).
+    footer: |
+      Examples:
+        python -m morphdev sim=pybullet morph=octopod growth.until=100
+        python -m morphdev growth=none generations=50 learner.population=20 seed=3
+        python -m morphdev -m morph=quadruped,hexapod growth.until=0,20,60 'seed=range(5)'
+      Plugins: python -m morphdev.plugins
+      Use --cfg job to print the composed config, --info for Hydra's search path.

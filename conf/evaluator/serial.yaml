@@ -1,0 +1,3 @@
+# One simulator in the main process, one episode after another.
+name: serial
+workers: 1

@@ -1,0 +1,47 @@
+"""``python -m morphdev [overrides]``: compose the Hydra config, validate it, run.
+
+Examples::
+
+    python -m morphdev                                   # the paper's default run
+    python -m morphdev sim=pybullet morph=octopod growth.until=100
+    python -m morphdev -m morph=quadruped,hexapod growth.until=0,20 'seed=range(3)'
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import hydra
+from omegaconf import DictConfig, OmegaConf
+
+from .cli import CONFIG_MODULE, fail, precheck, searchpath_override
+from .config import ConfigError
+
+
+@hydra.main(version_base="1.3", config_path=f"pkg://{CONFIG_MODULE}", config_name="config")
+def hydra_app(cfg: DictConfig) -> float:
+    """One run (or one job of a sweep) in Hydra's output directory."""
+    from hydra.core.hydra_config import HydraConfig
+
+    from .experiment import plan, run_experiment
+
+    try:
+        p = plan(cfg)
+    except ConfigError as err:
+        fail(str(err))
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    summary = run_experiment(p, run_dir, OmegaConf.to_yaml(cfg))
+    if p.run.progress:
+        print(f"done: final best {summary['final_best']:+.4f}, results in {run_dir}", flush=True)
+    return summary["final_best"]
+
+
+def main() -> None:
+    argv = searchpath_override(sys.argv[1:])
+    precheck(argv)
+    sys.argv = [sys.argv[0], *argv]
+    hydra_app()
+
+
+if __name__ == "__main__":
+    main()

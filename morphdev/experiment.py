@@ -1,0 +1,166 @@
+"""The generation loop of one run: grow, ask, evaluate, tell, store.
+
+    for each generation g:
+        stage   = growth.stage(g)
+        body    = morphology.body(stage)
+        batch   = learner.ask()
+        results = evaluator.evaluate(body, batch)
+        learner.tell(results.fitness)
+        store(g, stage, results)
+"""
+from __future__ import annotations
+
+import dataclasses
+import platform
+import random
+import sys
+import time
+from dataclasses import dataclass
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig, OmegaConf
+
+from . import __version__
+from .config import ConfigError, RunConfig, validate_section
+from .evaluator import SimulatorSpec
+from .registry import get_plugin_manager, get_registry
+from .rundir import RunDir
+
+GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
+N_INPUTS = 2  # the open-loop inputs: sine and bias
+
+
+@dataclass
+class Plan:
+    """A validated run: typed configs for every part, nothing built yet."""
+
+    run: RunConfig
+    names: dict[str, str]
+    configs: dict[str, Any]
+
+    def spec(self) -> SimulatorSpec:
+        return SimulatorSpec(
+            name=self.names["sim"],
+            config=dataclasses.asdict(self.configs["sim"]) if dataclasses.is_dataclass(self.configs["sim"]) else {},
+            episode=dataclasses.asdict(self.run.episode),
+        )
+
+
+def _section(cfg: DictConfig, key: str) -> dict:
+    node = cfg.get(key)
+    if node is None:
+        raise ConfigError(f"{key}: missing; choose an option, e.g. {key}=<name>")
+    data = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else node
+    if not isinstance(data, dict):
+        raise ConfigError(f"{key}={data}: must be a config group (e.g. {key}=<option>)")
+    return data
+
+
+def plan(cfg: DictConfig) -> Plan:
+    """Validate a composed config against every schema; raise ConfigError (one line)."""
+    registry = get_registry()
+    top = {k: cfg[k] for k in ("generations", "seed", "episode", "progress") if k in cfg}
+    run = validate_section(RunConfig, top, "")
+    names, configs = {}, {}
+    for group, kind in GROUPS.items():
+        section = _section(cfg, group)
+        name = section.get("name")
+        if not name:
+            raise ConfigError(f"{group}.name: missing; known {kind}s: {', '.join(registry.names(kind))}")
+        names[group] = name
+        configs[group] = registry.config(kind, name, section, group)
+    return Plan(run=run, names=names, configs=configs)
+
+
+def _versions(plan: Plan, simulator_cls, learner_cls) -> dict:
+    def dist(name: str) -> str:
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return "not installed"
+
+    return {
+        "morphdev": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "engine": simulator_cls.engine_version(),
+        "learner_library": learner_cls.library_version(),
+    }
+
+
+def seed_everything(seed: int) -> None:
+    """Python's and numpy's global generators; learners and engines seed their own."""
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+
+
+def run_experiment(p: Plan, run_dir: Path, config_yaml: str | None = None) -> dict:
+    """Run the plan's generations in ``run_dir``; return the summary."""
+    registry = get_registry()
+    out = RunDir(run_dir)
+    seed_everything(p.run.seed)
+    morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
+    growth = registry.entry("growth", p.names["growth"]).factory(p.configs["growth"])
+    first_body = morphology.body(growth.stage(0))
+    learner_entry = registry.entry("learner", p.names["learner"])
+    learner = learner_entry.factory(p.configs["learner"], n_inputs=N_INPUTS, n_outputs=first_body.n_controls, seed=p.run.seed)
+    spec = p.spec()
+    evaluator = registry.entry("evaluator", p.names["evaluator"]).factory(p.configs["evaluator"], spec=spec)
+    simulator_cls = registry.entry("simulator", p.names["sim"]).factory
+    hook = get_plugin_manager().hook
+
+    rows: list[dict] = []
+    evaluations = 0
+    best_ever = -np.inf
+    started = time.perf_counter()
+    try:
+        for g in range(p.run.generations):
+            t0 = time.perf_counter()
+            stage = float(growth.stage(g))
+            body = morphology.body(stage)
+            candidates = learner.ask()
+            result = evaluator.evaluate(body, candidates)
+            learner.tell(result.fitness)
+            fit = result.fitness
+            evaluations += len(fit)
+            if fit.max() > best_ever:
+                best_ever = float(fit.max())
+                out.write_best({
+                    "learner": p.names["learner"], "fitness": best_ever, "generation": g, "stage": stage,
+                    "morph": p.names["morph"], "sim": p.names["sim"], "controller": learner.best(),
+                })
+            row = {
+                "generation": g, "stage": stage, "leg_length_m": float(morphology.growth_quantity(stage)),
+                "best": float(fit.max()), "best_ever": best_ever, "median": float(np.median(fit)),
+                "mean": float(np.mean(fit)), "q25": float(np.percentile(fit, 25)), "q75": float(np.percentile(fit, 75)),
+                "evaluations": evaluations, "unstable": int(result.unstable.sum()),
+                "wall_s": round(time.perf_counter() - t0, 3),
+            }
+            rows.append(row)
+            out.write_history(rows)
+            if p.run.progress:
+                print(progress_line(row, p.run.generations), flush=True)
+            hook.morphdev_generation_end(generation=g, record=row, run_dir=str(out.path))
+    finally:
+        evaluator.close()
+    summary = {
+        "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
+        "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
+        "wall_s": round(time.perf_counter() - started, 3), "names": p.names,
+        "versions": _versions(p, simulator_cls, learner_entry.factory), "argv": sys.argv[1:],
+    }
+    out.write_summary(summary)
+    return summary
+
+
+def progress_line(row: dict, generations: int) -> str:
+    """One human line per generation."""
+    width = len(str(generations))
+    return (
+        f"gen {row['generation']:>{width}}/{generations}  stage {row['stage']:.3f}  "
+        f"leg {row['leg_length_m']:.4f} m  best {row['best']:+.4f}  median {row['median']:+.4f}  "
+        f"unstable {row['unstable']}  {row['wall_s']:.2f} s"
+    )

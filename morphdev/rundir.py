@@ -1,0 +1,78 @@
+"""A run's directory: history.csv, best.json, summary.json, written so a reader never sees half a file."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+HISTORY_FIELDS = [
+    "generation", "stage", "leg_length_m", "best", "best_ever", "median", "mean", "q25", "q75",
+    "evaluations", "unstable", "wall_s",
+]
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Write JSON atomically (temp file + rename)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w") as fh:
+        json.dump(data, fh, indent=2, sort_keys=False, default=_plain)
+        fh.write("\n")
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as plain JSON numbers and lists."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def read_json(path: Path) -> Any:
+    with open(path) as fh:
+        return json.load(fh)
+
+
+class RunDir:
+    """The files of one run. ``history.csv`` gets one row per finished generation."""
+
+    def __init__(self, path: Path):
+        self.path = Path(path)
+        self.path.mkdir(parents=True, exist_ok=True)
+
+    @property
+    def history(self) -> Path:
+        return self.path / "history.csv"
+
+    def write_history(self, rows: list[dict]) -> None:
+        """Rewrite the whole history atomically (a few hundred rows: cheap, never torn)."""
+        tmp = self.history.with_name("history.csv.tmp")
+        with open(tmp, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=HISTORY_FIELDS)
+            writer.writeheader()
+            for row in rows:
+                writer.writerow({k: _fmt(row[k]) for k in HISTORY_FIELDS})
+        os.replace(tmp, self.history)
+
+    def read_history(self) -> list[dict]:
+        if not self.history.exists():
+            return []
+        with open(self.history, newline="") as fh:
+            return list(csv.DictReader(fh))
+
+    def write_best(self, data: dict) -> None:
+        write_json(self.path / "best.json", data)
+
+    def write_summary(self, data: dict) -> None:
+        write_json(self.path / "summary.json", data)
+
+
+def _fmt(value: Any) -> Any:
+    # repr-exact floats: a resumed run can be compared byte for byte with a straight one.
+    if isinstance(value, float):
+        return repr(value)
+    return value

@@ -1,0 +1,162 @@
+"""Compile an engine-neutral :class:`~morphdev.body.Body` into a dartpy world.
+
+The skeleton is built programmatically (``create*JointAndBodyNodePair``) rather than from a
+generated URDF: DART's URDF loader leaves position limits unenforced, and building it here
+keeps every frame, inertia, limit and actuator under our control.
+
+Frames follow the body's conventions one to one: a link's frame sits at its joint anchor
+(``Link.origin`` in the parent frame, ``T_ParentBodyToJoint``; the child side is the
+identity), axis-aligned at zero pose; the box shape and the centre of mass are offset by
+``Link.center``. The ground is a second, welded skeleton: a large box whose top face is
+z = 0. The robot's own self-collision check stays off, so the only contacts are
+robot-vs-ground.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import dartpy as dart
+import numpy as np
+
+from morphdev.body import Body, Link
+
+GROUND_SIZE = (200.0, 200.0, 1.0)  # m; its top face is the plane z = 0
+
+
+@dataclass
+class CompiledBody:
+    """A world holding one robot, with the index maps the stepping loop needs."""
+
+    world: dart.simulation.World
+    robot: dart.dynamics.Skeleton
+    nodes: list  # BodyNode per link, in body.links order
+    control_dofs: np.ndarray  # skeleton dof index of each controlled joint (controller order)
+    growth_dofs: np.ndarray  # skeleton dof index of each growth joint
+    joint_dofs: np.ndarray  # dof index of every 1-dof joint, link order (after the 6 root dofs)
+    max_effort: np.ndarray  # [n_dofs] the servo cap of each dof (0 for the free root)
+    q0: np.ndarray  # start positions [n_dofs]
+    centers: np.ndarray  # [L, 3] box centre of each link in its own frame
+
+
+def box_inertia(mass: float, size, center) -> dart.dynamics.Inertia:
+    """A solid box's inertia about its centre, placed at ``center`` in the link frame."""
+    sx, sy, sz = size
+    moment = np.diag([sy * sy + sz * sz, sx * sx + sz * sz, sx * sx + sy * sy]) * (mass / 12.0)
+    return dart.dynamics.Inertia(mass, np.asarray(center, dtype=float), moment)
+
+
+def _translation(v) -> dart.math.Isometry3:
+    iso = dart.math.Isometry3()
+    iso.set_identity()
+    iso.set_translation(np.asarray(v, dtype=float))
+    return iso
+
+
+def _add_box(node, link: Link, friction: float) -> None:
+    shape = node.createShapeNode(dart.dynamics.BoxShape(np.asarray(link.size, dtype=float)))
+    shape.setRelativeTranslation(np.asarray(link.center, dtype=float))
+    shape.createVisualAspect()
+    shape.createCollisionAspect()
+    dyn = shape.createDynamicsAspect()
+    dyn.setFrictionCoeff(friction)
+    dyn.setRestitutionCoeff(0.0)
+
+
+def _ground(friction: float) -> dart.dynamics.Skeleton:
+    ground = dart.dynamics.Skeleton("ground")
+    _, node = ground.createWeldJointAndBodyNodePair()
+    shape = node.createShapeNode(dart.dynamics.BoxShape(np.asarray(GROUND_SIZE)))
+    shape.setRelativeTranslation(np.array([0.0, 0.0, -GROUND_SIZE[2] / 2]))
+    shape.createCollisionAspect()
+    dyn = shape.createDynamicsAspect()
+    dyn.setFrictionCoeff(friction)
+    dyn.setRestitutionCoeff(0.0)
+    ground.setMobile(False)
+    return ground
+
+
+def _collision_detector(name: str):
+    factories = {
+        "fcl": dart.collision.FCLCollisionDetector,
+        "bullet": dart.collision.BulletCollisionDetector,
+        "ode": dart.collision.OdeCollisionDetector,
+        "dart": dart.collision.DARTCollisionDetector,
+    }
+    return factories[name]()
+
+
+def _set_lcp_solver(solver, name: str) -> None:
+    """DART's default is Dantzig with PGS as fallback; "pgs" uses PGS alone."""
+    if name == "pgs":
+        solver.setBoxedLcpSolver(dart.constraint.PgsBoxedLcpSolver())
+
+
+def compile_body(body: Body, physics_dt: float, collision_detector: str, lcp_solver: str) -> CompiledBody:
+    """Build the world for ``body``: robot skeleton (servo actuators, limits on) + ground."""
+    robot = dart.dynamics.Skeleton(body.name)
+    nodes: dict[str, object] = {}
+    order = []
+    for link in body.links:
+        if link.joint is None:
+            joint, node = robot.createFreeJointAndBodyNodePair()
+        else:
+            parent = nodes[link.parent]
+            if link.joint.kind == "revolute":
+                joint, node = robot.createRevoluteJointAndBodyNodePair(parent)
+            else:
+                joint, node = robot.createPrismaticJointAndBodyNodePair(parent)
+            joint.setAxis(np.asarray(link.joint.axis, dtype=float))
+            joint.setTransformFromParentBodyNode(_translation(link.origin))
+            joint.setPositionLowerLimit(0, link.joint.lower)
+            joint.setPositionUpperLimit(0, link.joint.upper)
+            joint.setLimitEnforcement(True)
+            # A velocity servo: the constraint solver finds the effort (within the cap)
+            # that gives the commanded velocity; the position law runs in Python.
+            joint.setActuatorType(dart.dynamics.ActuatorType.SERVO)
+            joint.setForceLowerLimit(0, -link.joint.max_effort)
+            joint.setForceUpperLimit(0, link.joint.max_effort)
+            joint.setDampingCoefficient(0, 0.0)
+            joint.setCoulombFriction(0, 0.0)
+        joint.setName(link.joint.name if link.joint is not None else "root")
+        node.setName(link.name)
+        node.setInertia(box_inertia(link.mass, link.size, link.center))
+        _add_box(node, link, body.friction)
+        nodes[link.name] = node
+        order.append(node)
+    robot.disableSelfCollisionCheck()
+
+    name_to_dof = {}
+    for link in body.links[1:]:
+        name_to_dof[link.joint.name] = robot.getJoint(link.joint.name).getIndexInSkeleton(0)
+    control = np.array([name_to_dof[j.name] for j in body.controlled], dtype=int)
+    growth = np.array([name_to_dof[j.name] for j in body.growth_joints], dtype=int)
+    joint_dofs = np.array([name_to_dof[link.joint.name] for link in body.links[1:]], dtype=int)
+    max_effort = np.zeros(robot.getNumDofs())
+    for link in body.links[1:]:
+        max_effort[name_to_dof[link.joint.name]] = link.joint.max_effort
+
+    q0 = np.zeros(robot.getNumDofs())
+    # Free joint coordinates are [rotation vector, translation]: root at start height.
+    q0[3:6] = np.asarray(body.root.origin, dtype=float)
+    q0[5] = body.start_height
+    q0[growth] = body.extension
+
+    world = dart.simulation.World()
+    world.setGravity(np.array([0.0, 0.0, -9.81]))
+    world.setTimeStep(physics_dt)
+    world.addSkeleton(robot)
+    world.addSkeleton(_ground(body.friction))
+    solver = world.getConstraintSolver()
+    solver.setCollisionDetector(_collision_detector(collision_detector))
+    _set_lcp_solver(solver, lcp_solver)
+    return CompiledBody(
+        world=world,
+        robot=robot,
+        nodes=order,
+        control_dofs=control,
+        growth_dofs=growth,
+        joint_dofs=joint_dofs,
+        max_effort=max_effort,
+        q0=q0,
+        centers=np.array([link.center for link in body.links], dtype=float),
+    )
