@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -45,6 +45,19 @@ class Trajectory:
     front: np.ndarray  # [T, 3]
 
 
+class JointProbe(NamedTuple):
+    """One joint's servo record over an episode, one entry per physics step.
+
+    ``times[i]`` is the simulated time after physics step i (s); ``positions[i]`` the joint
+    position then (rad or m); ``efforts[i]`` the generalized force the servo applied during
+    that step (N m or N), as the engine reports it.
+    """
+
+    times: np.ndarray  # [physics_steps]
+    positions: np.ndarray  # [physics_steps]
+    efforts: np.ndarray  # [physics_steps]
+
+
 # A closed-loop policy: (control step, observation) -> joint targets [controls].
 Policy = Callable[[int, np.ndarray], np.ndarray]
 
@@ -58,6 +71,11 @@ class Simulator(ABC):
 
     #: Whether ``simulate_batch`` uses several native threads itself (``threads`` argument).
     native_batch: bool = False
+
+    #: How repeatable an episode is: ``"bitwise"`` (the same controls give the same bits) or
+    #: the largest fitness difference (m) between two runs of the same controls, e.g. 1e-9.
+    #: The conformance suite (:mod:`morphdev.testing`) asserts what the backend declares.
+    deterministic: str | float = 1e-9
 
     def __init__(self, config, episode: EpisodeConfig):
         self.config = config
@@ -83,6 +101,22 @@ class Simulator(ABC):
         Backends that cannot step under Python control raise NotImplementedError.
         """
         raise NotImplementedError(f"{type(self).__name__} has no closed-loop path")
+
+    def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
+        """Optional: run one episode (``targets`` [control_steps, controls], as in
+        :meth:`trajectory`) recording joint ``joint_name``'s position and applied servo
+        effort at every physics step. The conformance suite uses it to check the effort
+        caps; backends that cannot report efforts raise NotImplementedError.
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not report joint efforts")
+
+    def model_mass(self, body: Body) -> float:
+        """Optional: the total mass (kg) of ``body`` as compiled into the engine's model.
+
+        The conformance suite compares it with ``body.total_mass``; backends that cannot
+        read it back raise NotImplementedError.
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not report its model's mass")
 
     def close(self) -> None:
         """Release engine resources (clients, threads)."""
