@@ -1,0 +1,30 @@
+"""Shared helpers for the test suite."""
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_cli(*args: str, cwd: Path, env: dict | None = None, timeout: float = 300, module: str = "morphdev"):
+    """Run ``python -m morphdev`` in a subprocess; return the CompletedProcess."""
+    full_env = {**os.environ, **(env or {})}
+    full_env.pop("HYDRA_FULL_ERROR", None)
+    return subprocess.run(
+        [sys.executable, "-m", module, *args], cwd=cwd, env=full_env, capture_output=True, text=True, timeout=timeout
+    )
+
+
+@pytest.fixture
+def cli(tmp_path):
+    """Call the CLI with the run directory inside tmp_path."""
+
+    def call(*args: str, **kw):
+        return run_cli(*args, cwd=tmp_path, **kw)
+
+    return call

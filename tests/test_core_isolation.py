@@ -1,0 +1,16 @@
+"""The core imports no physics engine and no learning library."""
+import subprocess
+import sys
+
+HEAVY = ["mujoco", "pybullet", "dartpy", "neat", "MultiNEAT", "torch", "cma", "rerun", "ray"]
+
+
+def test_import_morphdev_loads_no_engine():
+    code = (
+        "import sys, morphdev, morphdev.experiment, morphdev.registry, morphdev.evaluator, morphdev.cli\n"
+        "from morphdev.registry import get_registry\n"
+        "get_registry()\n"  # loading every plugin's entry point must stay light too
+        f"print([m for m in {HEAVY!r} if m in sys.modules])\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
