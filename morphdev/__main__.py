@@ -8,13 +8,14 @@ Examples::
 """
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .cli import CONFIG_MODULE, fail, precheck, searchpath_override
+from .cli import CONFIG_MODULE, fail, precheck, resume_overrides, searchpath_override
 from .config import ConfigError
 
 
@@ -30,14 +31,27 @@ def hydra_app(cfg: DictConfig) -> float:
     except ConfigError as err:
         fail(str(err))
     run_dir = Path(HydraConfig.get().runtime.output_dir)
-    summary = run_experiment(p, run_dir, OmegaConf.to_yaml(cfg))
+    try:
+        summary = run_experiment(p, run_dir, OmegaConf.to_container(cfg, resolve=True))
+    except ConfigError as err:
+        fail(str(err))
     if p.run.progress:
         print(f"done: final best {summary['final_best']:+.4f}, results in {run_dir}", flush=True)
     return summary["final_best"]
 
 
+def _stop_on_sigterm() -> None:
+    # A cluster's time limit sends SIGTERM: stop like Ctrl-C, after the last checkpoint.
+    def handler(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, handler)
+
+
 def main() -> None:
-    argv = searchpath_override(sys.argv[1:])
+    _stop_on_sigterm()
+    argv = resume_overrides(sys.argv[1:])
+    argv = searchpath_override(argv)
     precheck(argv)
     sys.argv = [sys.argv[0], *argv]
     hydra_app()

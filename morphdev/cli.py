@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 from .config import ConfigError
 
@@ -39,6 +40,32 @@ def searchpath_override(argv: list[str]) -> list[str]:
     if user:
         return argv  # the user's own search path wins; they can include ours explicitly
     return [*argv, "hydra.searchpath=[" + ",".join(dirs) + "]"]
+
+
+def resume_overrides(argv: list[str]) -> list[str]:
+    """``resume=<run dir>``: the saved overrides of that run, in that directory.
+
+    Any other override given beside ``resume=`` is appended (e.g. more ``generations``).
+    """
+    given = [a for a in argv if a.startswith("resume=")]
+    if not given:
+        return argv
+    path = given[-1].split("=", 1)[1]
+    run_dir = Path(path).expanduser()
+    saved = run_dir / ".hydra" / "overrides.yaml"
+    if not run_dir.is_dir():
+        fail(f"resume={path}: no such run directory")
+    try:
+        import yaml
+
+        overrides = yaml.safe_load(saved.read_text()) or []
+    except (OSError, ValueError) as err:
+        fail(f"resume={path}: cannot read {saved} ({type(err).__name__}); is it a morphdev run directory?")
+    if not isinstance(overrides, list):
+        fail(f"resume={path}: {saved} is not a list of overrides")
+    rest = [a for a in argv if not a.startswith("resume=")]
+    overrides = [o for o in overrides if not o.startswith("hydra.run.dir=")]
+    return [*overrides, *rest, f"hydra.run.dir={run_dir.resolve()}"]
 
 
 def precheck(argv: list[str]) -> None:

@@ -27,7 +27,8 @@ from . import __version__
 from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .registry import get_plugin_manager, get_registry
-from .rundir import RunDir
+from . import checkpoint
+from .rundir import RunDir, read_json
 
 GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
 N_INPUTS = 2  # the open-loop inputs: sine and bias
@@ -97,10 +98,24 @@ def seed_everything(seed: int) -> None:
     np.random.seed(seed % 2**32)
 
 
-def run_experiment(p: Plan, run_dir: Path, config_yaml: str | None = None) -> dict:
-    """Run the plan's generations in ``run_dir``; return the summary."""
+def run_experiment(p: Plan, run_dir: Path, config: dict | None = None) -> dict:
+    """Run the plan's generations in ``run_dir``; return the summary.
+
+    If ``run_dir`` holds a checkpoint of the same config, the run continues after its last
+    finished generation (bit-identically); a finished run is left as it is.
+    """
     registry = get_registry()
     out = RunDir(run_dir)
+    fp = checkpoint.fingerprint(config or {})
+    saved = checkpoint.load(out.path)
+    if saved is not None:
+        checkpoint.check_same_config(saved, fp, out.path)
+        if saved["generation"] >= p.run.generations - 1 and (out.path / "summary.json").exists():
+            print(f"morphdev: run in {out.path} already finished ({saved['generation'] + 1} generations); nothing to do")
+            return read_json(out.path / "summary.json")
+        if saved["learner"] is None:
+            raise ConfigError(f"resume: learner {p.names['learner']} cannot restore its state; start a new run directory")
+
     seed_everything(p.run.seed)
     morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
     growth = registry.entry("growth", p.names["growth"]).factory(p.configs["growth"])
@@ -113,11 +128,17 @@ def run_experiment(p: Plan, run_dir: Path, config_yaml: str | None = None) -> di
     hook = get_plugin_manager().hook
 
     rows: list[dict] = []
-    evaluations = 0
-    best_ever = -np.inf
+    evaluations, best_ever, first = 0, -np.inf, 0
+    if saved is not None:
+        learner.load_state(saved["learner"])
+        checkpoint.set_rng_state(saved["rng"])
+        rows, evaluations, best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
+        first = saved["generation"] + 1
+        print(f"morphdev: resuming {out.path} after generation {saved['generation']}", flush=True)
     started = time.perf_counter()
+    last_saved = first - 1
     try:
-        for g in range(p.run.generations):
+        for g in range(first, p.run.generations):
             t0 = time.perf_counter()
             stage = float(growth.stage(g))
             body = morphology.body(stage)
@@ -141,19 +162,36 @@ def run_experiment(p: Plan, run_dir: Path, config_yaml: str | None = None) -> di
             }
             rows.append(row)
             out.write_history(rows)
+            checkpoint.save(out.path, {
+                "fingerprint": fp, "generation": g, "learner": _learner_state(learner),
+                "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations, "best_ever": best_ever,
+            })
+            last_saved = g
             if p.run.progress:
                 print(progress_line(row, p.run.generations), flush=True)
             hook.morphdev_generation_end(generation=g, record=row, run_dir=str(out.path))
+    except KeyboardInterrupt:
+        print(f"\nmorphdev: interrupted; generations up to {last_saved} are saved in {out.path}; "
+              "run the same command again to resume", file=sys.stderr, flush=True)
+        raise SystemExit(130) from None
     finally:
         evaluator.close()
     summary = {
         "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
         "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
         "wall_s": round(time.perf_counter() - started, 3), "names": p.names,
-        "versions": _versions(p, simulator_cls, learner_entry.factory), "argv": sys.argv[1:],
+        "versions": _versions(p, simulator_cls, learner_entry.factory),
     }
     out.write_summary(summary)
     return summary
+
+
+def _learner_state(learner) -> dict | None:
+    """The learner's state, or None for a learner that cannot save one (no resume then)."""
+    try:
+        return learner.state()
+    except NotImplementedError:
+        return None
 
 
 def progress_line(row: dict, generations: int) -> str:
