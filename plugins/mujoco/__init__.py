@@ -1,1 +1,36 @@
-"""morphdev plugin: mujoco (being written)."""
+"""The MuJoCo backend (``sim=mujoco``), on the headless ``mujoco-core`` engine.
+
+Importing this package does not import mujoco: the registered factory imports
+:mod:`morphdev_plugins.mujoco.simulator` when a simulator is built, so listing plugins and
+starting the CLI stay fast.
+"""
+from __future__ import annotations
+
+from morphdev import hookimpl
+
+from .config import MujocoConfig
+
+
+def mujoco_simulator(config: MujocoConfig | None = None, episode=None):
+    """Build a :class:`~morphdev_plugins.mujoco.simulator.MujocoSimulator` (imports mujoco)."""
+    from .simulator import MujocoSimulator
+
+    return MujocoSimulator(config, episode)
+
+
+# Evaluators may ask the factory before building: the batch path is native (mujoco.rollout).
+mujoco_simulator.native_batch = True
+
+
+def __getattr__(name: str):
+    # `from morphdev_plugins.mujoco import MujocoSimulator` works, lazily.
+    if name == "MujocoSimulator":
+        from .simulator import MujocoSimulator
+
+        return MujocoSimulator
+    raise AttributeError(name)
+
+
+@hookimpl
+def morphdev_register(registry):
+    registry.add("simulator", "mujoco", mujoco_simulator, config=MujocoConfig)

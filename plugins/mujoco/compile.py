@@ -53,6 +53,7 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
     """The MjSpec of ``body`` (not compiled)."""
     spec = mujoco.MjSpec()
     spec.modelname = body.name
+    spec.compiler.degree = False  # the Body gives radians; MjSpec defaults to degrees, as MJCF does
     spec.option.timestep = timestep
     spec.option.integrator = _INTEGRATORS[config.integrator]
     spec.option.iterations = config.solver_iterations

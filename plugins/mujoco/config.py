@@ -22,12 +22,12 @@ class MujocoConfig:
     revolute_armature: float = bounded(0.0, ge=0.0, help="revolute joint armature (kg m^2)")
     # Prismatic (growth) servos hold the leg extension under the robot's weight.
     prismatic_kp: float = bounded(20000.0, ge=0.0, help="prismatic servo stiffness (N / m)")
-    prismatic_kv: float = bounded(200.0, ge=0.0, help="prismatic servo damping (N s / m)")
+    prismatic_kv: float = bounded(100.0, ge=0.0, help="prismatic servo damping (N s / m)")
     prismatic_armature: float = bounded(0.0, ge=0.0, help="prismatic joint armature (kg)")
-    integrator: str = bounded("implicitfast", choices=INTEGRATORS, help="MuJoCo integrator")
+    integrator: str = bounded("discrete", choices=INTEGRATORS, help="MuJoCo integrator")
     solver_iterations: int = bounded(100, ge=1, help="constraint solver iterations")
     # Contacts (robot vs ground only): soft-contact time constant and damping ratio (solref).
-    contact_timeconst: float = bounded(0.01, gt=0.0, help="contact solref time constant (s)")
+    contact_timeconst: float = bounded(0.02, gt=0.0, help="contact solref time constant (s)")
     contact_dampratio: float = bounded(1.0, gt=0.0, help="contact solref damping ratio")
     cone: str = bounded("pyramidal", choices=("pyramidal", "elliptic"), help="friction cone")
     # Which native path simulate_batch uses (all give bitwise identical results).

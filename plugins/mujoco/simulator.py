@@ -1,0 +1,253 @@
+"""The MuJoCo backend: compiled bodies, batched open-loop episodes, trajectories, policies.
+
+Three paths run a batch of open-loop episodes and give bitwise identical results (tested):
+``mujoco.rollout`` (native thread pool over the whole control array; the default, it was
+the fastest here), ``mujoco.batch.Batch`` (native threads, stepped once per control step)
+and a plain Python ``mj_step`` loop (the reference). Every episode starts from the same
+state: ``mj_resetData``, root at ``body.start_height``, growth joints at ``body.extension``.
+
+Instability: MuJoCo does not produce NaN states; on a bad acceleration it warns and resets
+the data, and on a bad control it warns and zeroes the controls. Any warning counter that
+rises during an episode therefore marks it ``unstable`` (``mujoco.rollout`` stops such an
+episode and repeats its last state, which the non-increasing time reveals), as does a
+non-finite state or a root higher than ``config.max_height``. An unstable episode's
+``front_end`` is NaN in every path.
+"""
+from __future__ import annotations
+
+from collections import OrderedDict
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+
+from morphdev.body import Body
+from morphdev.episode import EpisodeConfig
+from morphdev.simulator import BatchResult, Policy, Simulator, Trajectory
+
+from .compile import Compiled, compile_body
+from .config import MujocoConfig
+
+_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+_CTRL = mujoco.mjtState.mjSTATE_CTRL
+
+
+class MujocoSimulator(Simulator):
+    """MuJoCo backend (``sim=mujoco``). Compiled models are cached by ``body.key()``."""
+
+    native_batch = True
+    #: Compiled bodies kept (a growth schedule gives a new body every generation).
+    cache_size = 8
+
+    def __init__(self, config: MujocoConfig | None = None, episode: EpisodeConfig | None = None):
+        super().__init__(config or MujocoConfig(), episode or EpisodeConfig())
+        self._cache: OrderedDict[tuple, tuple[Compiled, list[mujoco.MjData]]] = OrderedDict()
+        self._pools: dict[int, mujoco.rollout.Rollout] = {}
+
+    # -- models and data ------------------------------------------------------------------
+
+    def compiled(self, body: Body) -> Compiled:
+        """The compiled model of ``body`` (cached by ``body.key()``)."""
+        return self._entry(body)[0]
+
+    def _entry(self, body: Body) -> tuple[Compiled, list[mujoco.MjData]]:
+        key = body.key()
+        entry = self._cache.get(key)
+        if entry is None:
+            entry = (compile_body(body, self.config, self.episode.physics_dt), [])
+            self._cache[key] = entry
+            while len(self._cache) > self.cache_size:
+                self._cache.popitem(last=False)
+        self._cache.move_to_end(key)
+        return entry
+
+    def _datas(self, body: Body, n: int) -> tuple[Compiled, list[mujoco.MjData]]:
+        """The compiled body and at least ``n`` MjData of it, reused across calls."""
+        compiled, datas = self._entry(body)
+        while len(datas) < n:
+            datas.append(mujoco.MjData(compiled.model))
+        return compiled, datas
+
+    def _reset(self, c: Compiled, d: mujoco.MjData) -> None:
+        """The start state of every episode: root raised, growth joints extended."""
+        mujoco.mj_resetData(c.model, d)
+        d.qpos[:] = c.initial_qpos
+        d.ctrl[:] = c.initial_ctrl
+
+    def _front(self, c: Compiled, d: mujoco.MjData, qpos: np.ndarray) -> np.ndarray:
+        """World position of the front site at configuration ``qpos`` (MuJoCo's kinematics)."""
+        d.qpos[:] = qpos
+        mujoco.mj_kinematics(c.model, d)
+        return d.site_xpos[c.front_site].copy()
+
+    def _controls(self, c: Compiled, targets: np.ndarray) -> np.ndarray:
+        """Per-physics-step ctrl [P, K * substeps, nu]: targets held, growth at extension."""
+        p, k, a = targets.shape
+        if a != c.n_controls:
+            raise ValueError(f"targets have {a} controls; the body has {c.n_controls}")
+        ctrl = np.empty((p, k, c.model.nu))
+        ctrl[:, :, :a] = targets
+        ctrl[:, :, a:] = c.initial_ctrl[a:]
+        return np.repeat(ctrl, self.episode.substeps, axis=1)
+
+    def _check_targets(self, targets: np.ndarray) -> np.ndarray:
+        targets = np.ascontiguousarray(targets, dtype=np.float64)
+        if targets.ndim != 3 or targets.shape[1] != self.episode.control_steps:
+            raise ValueError(
+                f"targets must be [P, {self.episode.control_steps}, controls]; got {targets.shape}"
+            )
+        return targets
+
+    # -- the batch paths ------------------------------------------------------------------
+
+    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
+        """Episodes for targets [P, control_steps, controls] on ``threads`` native threads."""
+        targets = self._check_targets(targets)
+        threads = max(1, int(threads))
+        path = self.config.batch_path
+        if path == "rollout":
+            qpos_end, ok = self._run_rollout(body, targets, threads)
+        elif path == "batch":
+            qpos_end, ok = self._run_batch(body, targets, threads)
+        else:
+            qpos_end, ok = self._run_python(body, targets)
+        return self._result(body, qpos_end, ok)
+
+    def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray) -> BatchResult:
+        c, datas = self._datas(body, 1)
+        d = datas[0]
+        p = len(qpos_end)
+        start = self._front(c, d, c.initial_qpos)
+        ok = ok & np.all(np.isfinite(qpos_end), axis=1)
+        end = np.full((p, 3), np.nan)
+        for i in np.flatnonzero(ok):
+            end[i] = self._front(c, d, qpos_end[i])
+        return BatchResult(front_start=np.tile(start, (p, 1)), front_end=end, unstable=~ok)
+
+    def _run_rollout(self, body: Body, targets: np.ndarray, threads: int) -> tuple[np.ndarray, np.ndarray]:
+        c, datas = self._datas(body, threads)
+        m = c.model
+        d = datas[0]
+        self._reset(c, d)
+        init = np.empty(mujoco.mj_stateSize(m, _FULL))
+        mujoco.mj_getState(m, d, init, _FULL)
+        p = len(targets)
+        control = self._controls(c, targets)
+        pool = self._pool(threads)
+        state, _ = pool.rollout(
+            m, datas[:threads], np.tile(init, (p, 1)), control,
+            control_spec=_CTRL, initial_warmstart=np.zeros((p, m.nv)),
+        )
+        # State layout: [time, qpos, qvel, ...]; a diverged rollout repeats its last state.
+        time = state[:, :, 0]
+        qpos = state[:, :, 1 : 1 + m.nq]
+        ok = np.all(np.diff(time, axis=1) > 0, axis=1) & (time[:, 0] > 0)
+        ok &= np.all(qpos[:, :, c.root_qpos + 2] < self.config.max_height, axis=1)
+        return qpos[:, -1].copy(), ok
+
+    def _pool(self, threads: int) -> mujoco.rollout.Rollout:
+        # nthread=0 runs on the calling thread; a pool is kept per thread count.
+        pool = self._pools.get(threads)
+        if pool is None:
+            pool = mujoco.rollout.Rollout(nthread=0 if threads == 1 else threads)
+            self._pools[threads] = pool
+        return pool
+
+    def _run_batch(self, body: Body, targets: np.ndarray, threads: int) -> tuple[np.ndarray, np.ndarray]:
+        from mujoco import batch as mjbatch
+
+        c = self.compiled(body)
+        p, k, a = targets.shape
+        b = mjbatch.Batch(c.model, nsim=p, nthread=threads)
+        b.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
+        qpos, ctrl = b.bind("qpos"), b.bind("ctrl")
+        qpos[:] = c.initial_qpos
+        ctrl[:] = c.initial_ctrl
+        ok = np.ones(p, dtype=bool)
+        top = np.zeros(p)
+        root_z = c.root_qpos + 2
+        for step in range(k):
+            ctrl[:, :a] = targets[:, step]
+            try:
+                b.step(nstep=self.episode.substeps)
+            except mjbatch.SimulationError as err:  # MuJoCo raised in some episodes
+                ok[err.ids] = False
+            np.maximum(top, qpos[:, root_z], out=top)
+        ok &= b.warning[:, :, 1].sum(axis=1) == 0
+        ok &= top < self.config.max_height
+        return qpos.copy(), ok
+
+    def _run_python(self, body: Body, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        c, datas = self._datas(body, 1)
+        d = datas[0]
+        p, k, a = targets.shape
+        out = np.empty((p, c.model.nq))
+        ok = np.ones(p, dtype=bool)
+        for i in range(p):
+            out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step])
+        return out, ok
+
+    def _episode(self, c: Compiled, d: mujoco.MjData, policy: Policy, record=None) -> tuple[np.ndarray, bool]:
+        """One episode in Python; ``record(d)`` is called at the start and after each step."""
+        m = c.model
+        self._reset(c, d)
+        a = c.n_controls
+        top = -np.inf
+        root_z = c.root_qpos + 2
+        if record is not None:
+            record(d)
+        for step in range(self.episode.control_steps):
+            d.ctrl[:a] = policy(step, d.qpos[c.control_qpos].copy())
+            mujoco.mj_step(m, d, nstep=self.episode.substeps)
+            top = max(top, d.qpos[root_z])
+            if record is not None:
+                record(d)
+        ok = sum(w.number for w in d.warning) == 0 and top < self.config.max_height
+        return d.qpos.copy(), bool(ok)
+
+    # -- trajectories and closed loop -----------------------------------------------------
+
+    def trajectory(self, body: Body, targets: np.ndarray) -> Trajectory:
+        """Box-centre positions and (w, x, y, z) orientations of every link at each step."""
+        targets = self._check_targets(np.asarray(targets)[None])[0]
+        c, datas = self._datas(body, 1)
+        d = datas[0]
+        pos, quat, front = [], [], []
+
+        def record(d: mujoco.MjData) -> None:
+            # mj_step leaves poses one substep behind; kinematics of the current state only
+            # fills derived fields the next step recomputes, so the episode is unchanged.
+            mujoco.mj_kinematics(c.model, d)
+            pos.append(d.geom_xpos[c.link_geoms].copy())
+            quat.append(d.xquat[c.link_bodies].copy())
+            front.append(d.site_xpos[c.front_site].copy())
+
+        self._episode(c, d, lambda step, obs: targets[step], record)
+        return Trajectory(
+            link_names=[link.name for link in body.links],
+            times=np.arange(len(pos)) * self.episode.control_dt,
+            positions=np.array(pos),
+            quaternions=np.array(quat),
+            front=np.array(front),
+        )
+
+    def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
+        """One closed-loop episode: ``policy(k, controlled joint positions) -> targets``."""
+        c, datas = self._datas(body, 1)
+
+        def safe(step: int, obs: np.ndarray) -> np.ndarray:
+            out = np.asarray(policy(step, obs), dtype=np.float64).reshape(c.n_controls)
+            return out
+
+        qpos_end, ok = self._episode(c, datas[0], safe)
+        return self._result(body, qpos_end[None], np.array([ok]))
+
+    def close(self) -> None:
+        for pool in self._pools.values():
+            pool.close()
+        self._pools.clear()
+        self._cache.clear()
+
+    @staticmethod
+    def engine_version() -> str:
+        return mujoco.__version__
