@@ -23,7 +23,7 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, Policy, Simulator, Trajectory
+from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
 
 from .compile import Compiled, compile_body
 from .config import MujocoConfig
@@ -32,15 +32,29 @@ _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _CTRL = mujoco.mjtState.mjSTATE_CTRL
 
 
+def _no_log_file() -> None:
+    """Stop MuJoCo writing MUJOCO_LOG.TXT into the working directory on every warning.
+
+    Warnings still go to the console, and the episode is marked unstable; a run directory
+    should not gain a stray log file because one episode of thousands blew up.
+    """
+    log = mujoco.MjLogConfig.get()
+    if log.logto_file:
+        log.logto_file = False
+        log.set()
+
+
 class MujocoSimulator(Simulator):
     """MuJoCo backend (``sim=mujoco``). Compiled models are cached by ``body.key()``."""
 
     native_batch = True
+    deterministic = "bitwise"  # same controls, same bits (any path, any thread count)
     #: Compiled bodies kept (a growth schedule gives a new body every generation).
     cache_size = 8
 
     def __init__(self, config: MujocoConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or MujocoConfig(), episode or EpisodeConfig())
+        _no_log_file()
         self._cache: OrderedDict[tuple, tuple[Compiled, list[mujoco.MjData]]] = OrderedDict()
         self._pools: dict[int, mujoco.rollout.Rollout] = {}
 
@@ -68,7 +82,7 @@ class MujocoSimulator(Simulator):
             datas.append(mujoco.MjData(compiled.model))
         return compiled, datas
 
-    def _reset(self, c: Compiled, d: mujoco.MjData) -> None:
+    def reset_data(self, c: Compiled, d: mujoco.MjData) -> None:
         """The start state of every episode: root raised, growth joints extended."""
         mujoco.mj_resetData(c.model, d)
         d.qpos[:] = c.initial_qpos
@@ -128,7 +142,7 @@ class MujocoSimulator(Simulator):
         c, datas = self._datas(body, threads)
         m = c.model
         d = datas[0]
-        self._reset(c, d)
+        self.reset_data(c, d)
         init = np.empty(mujoco.mj_stateSize(m, _FULL))
         mujoco.mj_getState(m, d, init, _FULL)
         p = len(targets)
@@ -190,7 +204,7 @@ class MujocoSimulator(Simulator):
     def _episode(self, c: Compiled, d: mujoco.MjData, policy: Policy, record=None) -> tuple[np.ndarray, bool]:
         """One episode in Python; ``record(d)`` is called at the start and after each step."""
         m = c.model
-        self._reset(c, d)
+        self.reset_data(c, d)
         a = c.n_controls
         top = -np.inf
         root_z = c.root_qpos + 2
@@ -241,6 +255,32 @@ class MujocoSimulator(Simulator):
 
         qpos_end, ok = self._episode(c, datas[0], safe)
         return self._result(body, qpos_end[None], np.array([ok]))
+
+    def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
+        """One episode recording ``joint_name``'s position and servo force every physics step."""
+        targets = self._check_targets(np.asarray(targets)[None])[0]
+        c, datas = self._datas(body, 1)
+        m, d = c.model, datas[0]
+        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, joint_name)
+        aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, joint_name)
+        if jid < 0 or aid < 0:
+            raise KeyError(f"{joint_name}: no such actuated joint in {body.name}")
+        adr = m.jnt_qposadr[jid]
+        n = self.episode.physics_steps
+        times, positions, efforts = np.empty(n), np.empty(n), np.empty(n)
+        self.reset_data(c, d)
+        a = c.n_controls
+        for i in range(n):
+            d.ctrl[:a] = targets[i // self.episode.substeps]
+            mujoco.mj_step(m, d)
+            # actuator_force was computed in this step, from the state before integration.
+            times[i], positions[i], efforts[i] = d.time, d.qpos[adr], d.actuator_force[aid]
+        return JointProbe(times=times, positions=positions, efforts=efforts)
+
+    def model_mass(self, body: Body) -> float:
+        """Total mass of the compiled model (kg)."""
+        model = self.compiled(body).model
+        return float(model.body_mass.sum())
 
     def close(self) -> None:
         for pool in self._pools.values():
