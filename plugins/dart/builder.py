@@ -85,13 +85,7 @@ def _collision_detector(name: str):
     return factories[name]()
 
 
-def _set_lcp_solver(solver, name: str) -> None:
-    """DART's default is Dantzig with PGS as fallback; "pgs" uses PGS alone."""
-    if name == "pgs":
-        solver.setBoxedLcpSolver(dart.constraint.PgsBoxedLcpSolver())
-
-
-def compile_body(body: Body, physics_dt: float, collision_detector: str, lcp_solver: str) -> CompiledBody:
+def compile_body(body: Body, physics_dt: float, collision_detector: str) -> CompiledBody:
     """Build the world for ``body``: robot skeleton (servo actuators, limits on) + ground."""
     robot = dart.dynamics.Skeleton(body.name)
     nodes: dict[str, object] = {}
@@ -148,7 +142,6 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str, lcp_sol
     world.addSkeleton(_ground(body.friction))
     solver = world.getConstraintSolver()
     solver.setCollisionDetector(_collision_detector(collision_detector))
-    _set_lcp_solver(solver, lcp_solver)
     return CompiledBody(
         world=world,
         robot=robot,

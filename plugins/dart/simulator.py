@@ -1,0 +1,214 @@
+"""The DART backend: dartpy 6.20, one world per body (cached), one episode at a time.
+
+Servo law (every 5 ms physics step): each joint is a DART SERVO actuator, i.e. a velocity
+constraint the contact solver meets with an effort inside the joint's cap
+(``Joint.max_effort``: 2.5 N m, 50 N). The position loop runs here in Python: the commanded
+velocity is ``gain * (target - q)``, so the joint approaches its target as a first-order
+lag (time constant 1 / gain) whenever the cap allows, and the cap is enforced by the solver
+itself. Targets are held for a whole control step (``episode.substeps`` physics steps).
+
+DART does not repeat bitwise after a reset (~1e-15 differences); ``deterministic`` says so.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from morphdev.body import Body
+from morphdev.episode import EpisodeConfig
+from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
+
+from .config import DartConfig
+
+# rad/s or m/s: far above any servo's reach (gain 20/s x pi rad ~ 63 rad/s), so only a
+# blown-up state exceeds it.
+MAX_SPEED = 1.0e3
+# m or rad: any generalized coordinate beyond this means the state has blown up.
+MAX_COORDINATE = 1.0e3
+
+
+def quaternion_wxyz(r: np.ndarray) -> np.ndarray:
+    """A rotation matrix as a unit quaternion (w, x, y, z), w >= 0 (Shepperd's method)."""
+    t = np.trace(r)
+    if t > 0.0:
+        s = 2.0 * np.sqrt(1.0 + t)
+        q = [0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s]
+    else:
+        i = int(np.argmax(np.diag(r)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(1.0 + r[i, i] - r[j, j] - r[k, k])
+        q = [0.0, 0.0, 0.0, 0.0]
+        q[0] = (r[k, j] - r[j, k]) / s
+        q[1 + i] = 0.25 * s
+        q[1 + j] = (r[j, i] + r[i, j]) / s
+        q[1 + k] = (r[k, i] + r[i, k]) / s
+    q = np.asarray(q)
+    return q if q[0] >= 0.0 else -q
+
+
+class DartSimulator(Simulator):
+    """Backend ``sim=dart``: see the module docstring and docs/backends.md."""
+
+    native_batch = False
+    #: Same controls after a reset give the same fitness within this (not bitwise).
+    deterministic = 1e-9
+
+    def __init__(self, config: DartConfig | None = None, episode: EpisodeConfig | None = None):
+        super().__init__(config or DartConfig(), episode or EpisodeConfig())
+        self._cache: dict[tuple, object] = {}
+
+    # -- model cache and reset ------------------------------------------------------------
+    def compiled(self, body: Body):
+        """The world built for ``body`` (cached by ``body.key()``)."""
+        key = body.key()
+        if key not in self._cache:
+            from .builder import compile_body
+
+            c = self.config
+            self._cache[key] = compile_body(
+                body, self.episode.physics_dt, c.collision_detector)
+        return self._cache[key]
+
+    def _reset(self, cb) -> None:
+        """Back to the start pose: positions, velocities, forces, commands, contacts, time."""
+        robot = cb.robot
+        n = robot.getNumDofs()
+        robot.setPositions(cb.q0)
+        robot.setVelocities(np.zeros(n))
+        robot.resetAccelerations()
+        robot.resetCommands()
+        robot.resetGeneralizedForces()
+        robot.clearExternalForces()
+        robot.clearConstraintImpulses()
+        cb.world.getConstraintSolver().clearLastCollisionResult()
+        cb.world.reset()
+        robot.computeForwardKinematics(True, True, True)
+
+    # -- the stepping loop ----------------------------------------------------------------
+    def _front(self, cb, body: Body) -> np.ndarray:
+        return np.asarray(cb.nodes[0].getWorldTransform().multiply(np.asarray(body.front, float)))
+
+    def _episode(
+        self, body: Body, targets_at, on_control_step=None, on_physics_step=None
+    ) -> tuple[np.ndarray, np.ndarray, bool]:
+        """One episode; ``targets_at(k, obs)`` gives control step k's targets.
+
+        ``on_control_step(cb)`` runs at the start pose and after every control step,
+        ``on_physics_step(cb)`` after every physics step (recording hooks). Returns (front
+        start, front end, unstable). Never raises on a blow-up.
+        """
+        cb = self.compiled(body)
+        self._reset(cb)
+        robot, world = cb.robot, cb.world
+        gain = np.zeros(robot.getNumDofs())
+        gain[cb.control_dofs] = self.config.servo_gain
+        gain[cb.growth_dofs] = self.config.growth_gain
+        setpoint = cb.q0.copy()  # growth dofs stay at the extension; the root is passive
+        start = self._front(cb, body)
+        if on_control_step is not None:
+            on_control_step(cb)
+        try:
+            for k in range(self.episode.control_steps):
+                q = robot.getPositions()
+                setpoint[cb.control_dofs] = targets_at(k, q[cb.control_dofs])
+                for _ in range(self.episode.substeps):
+                    # world.step() zeroes commands unless told not to; we rewrite them anyway.
+                    robot.setCommands(gain * (setpoint - q))
+                    world.step(False)
+                    q = robot.getPositions()
+                    # Checked every step, before the next step's collision pass: ODE aborts
+                    # the whole process (an assertion, not an exception) on huge AABBs.
+                    # ``not <`` is also true for NaN.
+                    if not np.abs(q).max() < MAX_COORDINATE:
+                        return start, np.full(3, np.nan), True
+                    if on_physics_step is not None:
+                        on_physics_step(cb)
+                if self._blown_up(q, robot.getVelocities()):
+                    return start, np.full(3, np.nan), True
+                if on_control_step is not None:
+                    on_control_step(cb)
+        except Exception:  # a solver failure counts as a blow-up, never as a crash
+            return start, np.full(3, np.nan), True
+        return start, self._front(cb, body), False
+
+    @staticmethod
+    def _blown_up(q: np.ndarray, v: np.ndarray) -> bool:
+        """Non-finite state, or speeds no servo can produce (DART zeroes NaN accelerations
+        and carries on, so a blow-up can show as huge but finite numbers)."""
+        return not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.max(np.abs(v)) < MAX_SPEED)
+
+    # -- the Simulator interface ----------------------------------------------------------
+    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
+        """One episode per row of ``targets`` [P, control_steps, controls], in this thread."""
+        targets = np.asarray(targets, dtype=float)
+        p = targets.shape[0]
+        start, end, unstable = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p, dtype=bool)
+        for i in range(p):
+            rows = targets[i]
+            start[i], end[i], unstable[i] = self._episode(body, lambda k, obs, rows=rows: rows[k])
+        return BatchResult(front_start=start, front_end=end, unstable=unstable)
+
+    def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
+        """One closed-loop episode; the observation is the controlled joints' positions."""
+        s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float))
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
+
+    def trajectory(self, body: Body, targets: np.ndarray) -> Trajectory:
+        """Every link's box-centre pose at the start and after each control step."""
+        targets = np.asarray(targets, dtype=float)
+        positions, quaternions, front = [], [], []
+
+        def record(cb) -> None:
+            pos, quat = [], []
+            for node, center in zip(cb.nodes, cb.centers):
+                tf = node.getWorldTransform()
+                pos.append(tf.multiply(center))
+                quat.append(quaternion_wxyz(tf.rotation()))
+            positions.append(pos)
+            quaternions.append(quat)
+            front.append(self._front(cb, body))
+
+        self._episode(body, lambda k, obs: targets[k], on_control_step=record)
+        t = len(positions)
+        return Trajectory(
+            link_names=[link.name for link in body.links],
+            times=np.arange(t) * self.episode.control_dt,
+            positions=np.asarray(positions, dtype=float).reshape(t, len(body.links), 3),
+            quaternions=np.asarray(quaternions, dtype=float).reshape(t, len(body.links), 4),
+            front=np.asarray(front, dtype=float).reshape(t, 3),
+        )
+
+    def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
+        """One episode recording ``joint_name``'s position and servo effort each physics step.
+
+        The effort is the servo constraint's impulse over the step divided by the step: the
+        force the solver applied, which it keeps inside ``[-max_effort, max_effort]``.
+        """
+        targets = np.asarray(targets, dtype=float)
+        cb = self.compiled(body)
+        joint = cb.robot.getJoint(joint_name)
+        if joint is None:
+            raise KeyError(f"{joint_name!r} is not a joint of {body.name}")
+        dof = joint.getIndexInSkeleton(0)
+        dt = self.episode.physics_dt
+        times, positions, efforts = [], [], []
+
+        def record(cb) -> None:
+            times.append(cb.world.getTime())
+            positions.append(cb.robot.getPosition(dof))
+            efforts.append(joint.getConstraintImpulse(0) / dt)
+
+        self._episode(body, lambda k, obs: targets[k], on_physics_step=record)
+        return JointProbe(np.asarray(times), np.asarray(positions), np.asarray(efforts))
+
+    def model_mass(self, body: Body) -> float:
+        """The robot skeleton's total mass as DART holds it (kg)."""
+        return float(self.compiled(body).robot.getMass())
+
+    def close(self) -> None:
+        self._cache.clear()
+
+    @staticmethod
+    def engine_version() -> str:
+        import dartpy
+
+        return f"dartpy {dartpy.__version__}"

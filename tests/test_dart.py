@@ -1,0 +1,163 @@
+"""The DART backend on the real engine (dartpy 6.20), quadruped-sized so the file stays fast.
+
+Repeatability is asserted within 1e-9 (DART does not promise bitwise repeats after a reset;
+the backend declares ``deterministic = 1e-9``).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("dartpy")
+
+from omegaconf import OmegaConf  # noqa: E402
+
+from morphdev.episode import EpisodeConfig, fitness_from  # noqa: E402
+from morphdev.registry import get_registry  # noqa: E402
+from morphdev.testing.gaits import trot  # noqa: E402
+from morphdev.testing.kinematics import joint_positions  # noqa: E402
+from morphdev_plugins.dart.config import DartConfig  # noqa: E402
+from morphdev_plugins.dart.simulator import DartSimulator  # noqa: E402
+
+CONF = Path(__file__).resolve().parents[1] / "conf" / "sim" / "dart.yaml"
+EP = EpisodeConfig()
+
+
+@pytest.fixture(scope="module")
+def quadruped():
+    return get_registry().build("morphology", "legged", {"legs": 4})
+
+
+@pytest.fixture(scope="module")
+def sim():
+    s = DartSimulator(DartConfig(), EP)
+    yield s
+    s.close()
+
+
+def forward(result) -> np.ndarray:
+    return fitness_from(result.front_start, result.front_end, result.unstable, EP)[0]
+
+
+def test_registry_builds_from_the_shipped_config():
+    section = OmegaConf.to_container(OmegaConf.load(CONF))
+    assert section["name"] == "dart"
+    s = get_registry().build("simulator", "dart", section, prefix="sim", episode=EP)
+    assert isinstance(s, DartSimulator)
+    assert s.config.collision_detector == "ode"
+    assert DartSimulator.engine_version().startswith("dartpy 6.20")
+    assert DartSimulator.deterministic == 1e-9
+
+
+@pytest.mark.parametrize("legs", [4, 8])
+def test_mass_matches_the_description(legs):
+    body = get_registry().build("morphology", "legged", {"legs": legs}).body(0.0)
+    assert DartSimulator().model_mass(body) == pytest.approx(body.total_mass, rel=1e-12)
+
+
+def test_model_is_cached_per_body(sim, quadruped):
+    a, b = quadruped.body(0.0), quadruped.body(1.0)
+    assert sim.compiled(a) is sim.compiled(quadruped.body(0.0))
+    assert sim.compiled(a) is not sim.compiled(b)
+
+
+@pytest.mark.parametrize("stage", [0.0, 1.0])
+def test_stands_at_the_predicted_height(sim, quadruped, stage):
+    body = quadruped.body(stage)
+    traj = sim.trajectory(body, np.zeros((EP.control_steps, body.n_controls)))
+    assert traj.positions.shape == (EP.control_steps + 1, len(body.links), 3)
+    assert np.allclose(np.linalg.norm(traj.quaternions, axis=-1), 1.0)
+    assert traj.positions[0, 0, 2] == pytest.approx(body.start_height)
+    after_1s = int(round(1.0 / EP.control_dt))
+    assert abs(traj.positions[after_1s, 0, 2] - quadruped.standing_height(stage)) < 0.005
+    # The growth joints hold the extension under the robot's weight.
+    q = joint_positions(body, traj)
+    for joint in body.growth_joints:
+        assert np.max(np.abs(q[joint.name][1:] - body.extension)) < 1e-3
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_revolute_ranges_are_enforced(sim, quadruped, sign):
+    body = quadruped.body(1.0)
+    lo, hi = body.control_ranges()
+    targets = np.full((EP.control_steps, body.n_controls), sign * 3.0)  # beyond +-90 degrees
+    q = joint_positions(body, sim.trajectory(body, targets))
+    for a, joint in enumerate(body.controlled):
+        assert lo[a] - 0.02 <= q[joint.name].min() and q[joint.name].max() <= hi[a] + 0.02
+    # ... and the limit was actually reached (the target really was out of range).
+    assert max(abs(q[j.name][-1]) for j in body.controlled) > math.radians(85)
+
+
+def test_45_degree_step_within_the_torque_cap(sim, quadruped):
+    body = quadruped.body(0.0)
+    step = math.radians(45)
+    for a, joint in enumerate(body.controlled[:2]):  # a swing and a lift joint
+        targets = np.zeros((EP.control_steps, body.n_controls))
+        targets[:, a] = step
+        probe = sim.probe_joint(body, joint.name, targets)
+        reached = probe.times[np.argmax(probe.positions >= 0.9 * step)]
+        assert probe.positions.max() >= 0.9 * step and reached <= 0.25
+        assert np.max(np.abs(probe.efforts)) <= joint.max_effort * (1 + 1e-9)
+
+
+def test_same_controls_repeat_within_1e9(quadruped):
+    body = quadruped.body(0.5)
+    rng = np.random.default_rng(7)
+    targets = body.targets_from_unit(rng.random((3, EP.control_steps, body.n_controls)))
+    s = DartSimulator()
+    first = forward(s.simulate_batch(body, targets))
+    again = forward(s.simulate_batch(body, targets[::-1]))[::-1]  # other episodes in between
+    fresh = forward(DartSimulator().simulate_batch(body, targets))
+    assert np.max(np.abs(first - again)) <= DartSimulator.deterministic
+    assert np.max(np.abs(first - fresh)) <= DartSimulator.deterministic
+
+
+def test_closed_loop_path_matches_open_loop(sim, quadruped):
+    body = quadruped.body(0.0)
+    targets = trot(body, EP.control_steps)
+    seen = []
+
+    def policy(k, obs):
+        seen.append(obs.shape)
+        return targets[k]
+
+    closed = forward(sim.simulate_policy(body, policy))
+    opened = forward(sim.simulate_batch(body, targets[None]))
+    assert seen[0] == (body.n_controls,) and len(seen) == EP.control_steps
+    assert abs(closed[0] - opened[0]) <= DartSimulator.deterministic
+
+
+@pytest.mark.parametrize("stage", [0.0, 1.0])
+def test_a_forward_gait_moves_forward(sim, quadruped, stage):
+    body = quadruped.body(stage)
+    targets = np.stack([trot(body, EP.control_steps), trot(body, EP.control_steps, direction=-1.0)])
+    fit = forward(sim.simulate_batch(body, targets))
+    assert fit[0] > 0.1 and fit[1] < -0.1
+
+
+def test_random_controls_give_no_nan(sim, quadruped):
+    rng = np.random.default_rng(0)
+    for stage in (0.0, 1.0):
+        body = quadruped.body(stage)
+        targets = body.targets_from_unit(rng.random((6, EP.control_steps, body.n_controls)))
+        result = sim.simulate_batch(body, targets)
+        assert not result.unstable.any()
+        assert np.isfinite(result.front_end).all()
+
+
+def test_a_blow_up_is_marked_unstable_not_raised():
+    # Featherweight legs with huge servos and gains: the integration really diverges. Without
+    # the per-step guard ODE's collision pass would abort the process on the huge AABBs.
+    morph = get_registry().build(
+        "morphology", "legged", {"legs": 4, "segment_mass": 1e-4, "max_torque": 1e4, "max_force": 1e4}
+    )
+    body = morph.body(0.5)
+    s = DartSimulator(DartConfig(servo_gain=1e4, growth_gain=1e4))
+    targets = body.targets_from_unit(np.random.default_rng(0).random((2, EP.control_steps, body.n_controls)))
+    result = s.simulate_batch(body, targets)
+    assert result.unstable.all()
+    fit, bad = fitness_from(result.front_start, result.front_end, result.unstable, EP)
+    assert bad.all() and np.all(fit == EP.unstable_fitness)
