@@ -1,0 +1,314 @@
+"""The pybullet backend: one DIRECT-mode client per simulator, bodies loaded from URDF.
+
+Why a generated URDF rather than ``createMultiBody``: the URDF is one readable artefact
+(``body_to_urdf(body)`` can be opened in any viewer or diffed against the DART backend's),
+it carries limits, efforts and the explicit box inertias (loaded with
+``URDF_USE_INERTIA_FROM_FILE``, so pybullet does not recompute them), and loading it is a
+one-off cost per body: the loaded model is cached per ``body.key()`` and every episode
+starts from ``restoreState`` (~3 us) instead of a reload (~22 ms).
+
+pybullet is imported inside the class, so importing this module stays cheap.
+"""
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+
+import numpy as np
+
+from morphdev.body import Body
+from morphdev.episode import EpisodeConfig
+from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
+
+from .config import PybulletConfig
+from .urdf import body_to_urdf
+
+
+@dataclass
+class _Model:
+    """A body loaded into this client, with its saved start state."""
+
+    key: tuple
+    uid: int
+    state: int
+    links: list[str]  # link names in body order (root first)
+    control: list[int]  # pybullet joint indices of the controlled joints, controller order
+    growth: list[int]  # joint indices of the growth joints
+    control_effort: list[float]
+    growth_effort: list[float]
+    joint_index: dict[str, int]
+    link_index: list[int]  # pybullet link index of body.links[1:], in body order
+
+
+def _rotate(q: tuple, v: np.ndarray) -> np.ndarray:
+    """Rotate ``v`` by the pybullet quaternion ``q`` = (x, y, z, w)."""
+    x, y, z, w = q
+    u = np.array([x, y, z])
+    return v + 2.0 * np.cross(u, np.cross(u, v) + w * v)
+
+
+class PybulletSimulator(Simulator):
+    """pybullet 3.2.7 in DIRECT mode (no GUI); several instances may live in one process.
+
+    Contacts: only robot-vs-ground (a plane; the URDF is loaded without self-collision);
+    ground friction ``config.ground_friction``, each robot link ``body.friction`` (pybullet
+    multiplies the two). Links get no damping (pybullet's default 0.04 is set to 0).
+    Servos: ``POSITION_CONTROL`` capped at each joint's ``max_effort``, targets held for a
+    whole control step (``episode.substeps`` physics steps).
+    """
+
+    deterministic = "bitwise"  # same controls, same bits (restoreState restores everything)
+
+    def __init__(self, config: PybulletConfig | None = None, episode: EpisodeConfig | None = None):
+        super().__init__(config or PybulletConfig(), episode or EpisodeConfig())
+        import pybullet
+
+        self._p = pybullet
+        self._cid = pybullet.connect(pybullet.DIRECT)
+        if self._cid < 0:
+            raise RuntimeError("pybullet: could not open a DIRECT client")
+        c, ep = self.config, self.episode
+        pybullet.setTimeStep(ep.physics_dt, physicsClientId=self._cid)
+        pybullet.setGravity(0.0, 0.0, -c.gravity, physicsClientId=self._cid)
+        pybullet.setPhysicsEngineParameter(
+            numSolverIterations=c.solver_iterations, solverResidualThreshold=c.solver_residual_threshold,
+            deterministicOverlappingPairs=1, physicsClientId=self._cid
+        )
+        plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=self._cid)
+        self._ground = pybullet.createMultiBody(0, plane, physicsClientId=self._cid)
+        pybullet.changeDynamics(
+            self._ground, -1, lateralFriction=c.ground_friction, restitution=0.0, physicsClientId=self._cid
+        )
+        self._kp_rev = min(1.0, ep.physics_dt / c.revolute_time_constant)
+        self._kp_pri = min(1.0, ep.physics_dt / c.prismatic_time_constant)
+        self._model: _Model | None = None  # one body at a time: others would collide with it
+
+    # -- model cache -------------------------------------------------------------------
+    def _load(self, body: Body) -> _Model:
+        key = body.key()
+        if self._model is not None and self._model.key == key:
+            return self._model
+        self._drop()
+        p, cid = self._p, self._cid
+        fd, path = tempfile.mkstemp(suffix=".urdf", prefix="morphdev_")
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(body_to_urdf(body))
+            ox, oy, _ = body.root.origin
+            uid = p.loadURDF(
+                path,
+                basePosition=(ox, oy, body.start_height),
+                flags=p.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=cid,
+            )
+        finally:
+            os.unlink(path)
+        # pybullet numbers joints in its own parse order: map by name, never by position.
+        index: dict[str, int] = {}
+        child: dict[str, int] = {}
+        for i in range(p.getNumJoints(uid, physicsClientId=cid)):
+            info = p.getJointInfo(uid, i, physicsClientId=cid)
+            index[info[1].decode()] = i
+            child[info[12].decode()] = i
+        for i in range(-1, p.getNumJoints(uid, physicsClientId=cid)):
+            p.changeDynamics(
+                uid, i, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                lateralFriction=body.friction, restitution=0.0, physicsClientId=cid,
+            )
+        control = [index[j.name] for j in body.controlled]
+        growth = [index[j.name] for j in body.growth_joints]
+        for i in control:
+            p.resetJointState(uid, i, 0.0, 0.0, physicsClientId=cid)
+        for i in growth:
+            p.resetJointState(uid, i, body.extension, 0.0, physicsClientId=cid)
+        state = p.saveState(physicsClientId=cid)
+        self._model = _Model(
+            key=key, uid=uid, state=state, links=[l.name for l in body.links], control=control, growth=growth,
+            control_effort=[j.max_effort for j in body.controlled],
+            growth_effort=[j.max_effort for j in body.growth_joints], joint_index=index,
+            link_index=[child[l.name] for l in body.links[1:]],
+        )
+        return self._model
+
+    def _drop(self) -> None:
+        if self._model is not None:
+            self._p.removeState(self._model.state, physicsClientId=self._cid)
+            self._p.removeBody(self._model.uid, physicsClientId=self._cid)
+            self._model = None
+
+    # -- one episode -------------------------------------------------------------------
+    def _start(self, body: Body) -> _Model:
+        """Restore the body's start state and set the growth servos' targets."""
+        m = self._load(body)
+        p, cid = self._p, self._cid
+        p.restoreState(m.state, physicsClientId=cid)
+        if m.growth:
+            p.setJointMotorControlArray(
+                m.uid, m.growth, p.POSITION_CONTROL,
+                targetPositions=[body.extension] * len(m.growth), targetVelocities=[0.0] * len(m.growth),
+                forces=m.growth_effort, positionGains=[self._kp_pri] * len(m.growth),
+                velocityGains=[self.config.velocity_gain] * len(m.growth), physicsClientId=cid,
+            )
+        return m
+
+    def _control_step(self, m: _Model, targets: np.ndarray) -> None:
+        p, cid = self._p, self._cid
+        n = len(m.control)
+        p.setJointMotorControlArray(
+            m.uid, m.control, p.POSITION_CONTROL,
+            targetPositions=[float(t) for t in targets], targetVelocities=[0.0] * n,
+            forces=m.control_effort, positionGains=[self._kp_rev] * n,
+            velocityGains=[self.config.velocity_gain] * n, physicsClientId=cid,
+        )
+
+    def _root_pose(self, m: _Model, body: Body) -> tuple[np.ndarray, tuple]:
+        """World position of the root's box centre and its orientation (x, y, z, w)."""
+        pos, quat = self._p.getBasePositionAndOrientation(m.uid, physicsClientId=self._cid)
+        return np.asarray(pos, dtype=float), quat
+
+    def _front(self, m: _Model, body: Body) -> np.ndarray:
+        pos, quat = self._root_pose(m, body)
+        # The base pose pybullet reports is its inertial frame, at the root box centre.
+        offset = np.asarray(body.front, dtype=float) - np.asarray(body.root.center, dtype=float)
+        return pos + _rotate(quat, offset)
+
+    def _blown_up(self, m: _Model, body: Body) -> bool:
+        pos, _ = self._root_pose(m, body)
+        vel, _ = self._p.getBaseVelocity(m.uid, physicsClientId=self._cid)
+        if not (np.all(np.isfinite(pos)) and all(math.isfinite(v) for v in vel)):
+            return True
+        return math.sqrt(sum(v * v for v in vel)) > self.config.max_speed
+
+    def _episode(self, body: Body, targets: np.ndarray, on_step=None, on_control=None) -> tuple:
+        """Run one episode; returns (front_start, front_end, unstable)."""
+        m = self._start(body)
+        step = self._p.stepSimulation
+        cid = self._cid
+        start = self._front(m, body)
+        unstable = False
+        for k in range(self.episode.control_steps):
+            tk = targets(k) if callable(targets) else targets[k]
+            if not np.all(np.isfinite(tk)):
+                unstable = True
+                break
+            self._control_step(m, tk)
+            for _ in range(self.episode.substeps):
+                step(physicsClientId=cid)
+                if on_step is not None:
+                    on_step(m)
+            if self._blown_up(m, body):
+                unstable = True
+                break
+            if on_control is not None:
+                on_control(m)
+        end = self._front(m, body)
+        if unstable:
+            # Whatever the solver left behind must not leak into the next episode.
+            self._drop()
+            end = np.full(3, np.nan)
+        return start, end, unstable
+
+    # -- the Simulator interface ---------------------------------------------------------
+    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
+        """One episode per row of ``targets`` [P, K, A] in this process (``threads`` unused)."""
+        targets = np.asarray(targets, dtype=float)
+        P = targets.shape[0]
+        start, end = np.zeros((P, 3)), np.zeros((P, 3))
+        unstable = np.zeros(P, dtype=bool)
+        for i in range(P):
+            start[i], end[i], unstable[i] = self._episode(body, targets[i])
+        return BatchResult(front_start=start, front_end=end, unstable=unstable)
+
+    def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
+        """One closed-loop episode; the observation is the controlled joints' positions."""
+        p, cid = self._p, self._cid
+
+        def targets(k: int) -> np.ndarray:
+            m = self._model
+            obs = np.array([s[0] for s in p.getJointStates(m.uid, m.control, physicsClientId=cid)])
+            return np.asarray(policy(k, obs), dtype=float)
+
+        s, e, u = self._episode(body, targets)
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
+
+    def _link_poses(self, m: _Model) -> tuple[np.ndarray, np.ndarray]:
+        """Box-centre positions [L, 3] and quaternions (w, x, y, z) [L, 4] of every link."""
+        p, cid = self._p, self._cid
+        pos, quat = p.getBasePositionAndOrientation(m.uid, physicsClientId=cid)
+        poses = [(pos, quat)]
+        poses += [(st[0], st[1]) for st in p.getLinkStates(m.uid, m.link_index, physicsClientId=cid)]
+        P = np.array([q[0] for q in poses], dtype=float)
+        Q = np.array([(q[1][3], q[1][0], q[1][1], q[1][2]) for q in poses], dtype=float)
+        return P, Q
+
+    def trajectory(self, body: Body, targets: np.ndarray) -> Trajectory:
+        """Every link's box-centre world pose at the start and after each control step."""
+        targets = np.asarray(targets, dtype=float)
+        m = self._start(body)
+        frames = [self._link_poses(m)]
+        fronts = [self._front(m, body)]
+
+        def record(model: _Model) -> None:
+            frames.append(self._link_poses(model))
+            fronts.append(self._front(model, body))
+
+        # _episode restores the same start state again; cheap (~3 us) and keeps one code path.
+        self._episode(body, targets, on_control=record)
+        T = len(frames)
+        return Trajectory(
+            link_names=[l.name for l in body.links],
+            times=np.arange(T) * self.episode.control_dt,
+            positions=np.stack([f[0] for f in frames]),
+            quaternions=np.stack([f[1] for f in frames]),
+            front=np.stack(fronts),
+        )
+
+    def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
+        """Position and applied motor effort of ``joint_name`` after every physics step."""
+        targets = np.asarray(targets, dtype=float)
+        m = self._load(body)
+        j = m.joint_index[joint_name]
+        pos: list[float] = []
+        eff: list[float] = []
+
+        def record(model: _Model) -> None:
+            s = self._p.getJointState(model.uid, j, physicsClientId=self._cid)
+            pos.append(s[0])
+            eff.append(s[3])  # appliedJointMotorTorque: the servo's capped effort this step
+
+        self._episode(body, targets, on_step=record)
+        n = len(pos)
+        return JointProbe(
+            times=np.arange(1, n + 1) * self.episode.physics_dt, positions=np.array(pos), efforts=np.array(eff)
+        )
+
+    def model_mass(self, body: Body) -> float:
+        """Sum of the loaded links' masses, read back from pybullet."""
+        m = self._load(body)
+        p, cid = self._p, self._cid
+        n = p.getNumJoints(m.uid, physicsClientId=cid)
+        return float(sum(p.getDynamicsInfo(m.uid, i, physicsClientId=cid)[0] for i in range(-1, n)))
+
+    def urdf(self, body: Body) -> str:
+        """The URDF this backend loads for ``body`` (for inspection and other tools)."""
+        return body_to_urdf(body)
+
+    def close(self) -> None:
+        if getattr(self, "_cid", -1) >= 0:
+            try:
+                self._p.disconnect(physicsClientId=self._cid)
+            except self._p.error:
+                pass
+            self._cid = -1
+            self._model = None
+
+    def __del__(self) -> None:
+        self.close()
+
+    @staticmethod
+    def engine_version() -> str:
+        from importlib.metadata import version
+
+        return f"pybullet {version('pybullet')}"
