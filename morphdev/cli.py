@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import tempfile
 from pathlib import Path
 
 from .config import ConfigError
@@ -30,16 +31,33 @@ def fail(message: str) -> None:
 
 
 def searchpath_override(argv: list[str]) -> list[str]:
-    """Add every plugin's config directory to Hydra's search path (hook morphdev_config_dirs)."""
+    """Add every plugin's config directory to Hydra's search path (hook morphdev_config_dirs).
+
+    The directories go in through a Hydra ``SearchPathPlugin`` registered in this process, not
+    through a ``hydra.searchpath=`` override: Hydra 1.3.8 ignores a command-line search path
+    when it lists groups (``--help``, the option check of :func:`precheck`), and the override
+    would be saved in the run's ``overrides.yaml``. A user's own ``hydra.searchpath`` still
+    adds to these. Returns ``argv`` unchanged.
+    """
     from .registry import config_dirs
 
     dirs = [d if "://" in d else f"file://{d}" for d in config_dirs()]
-    if not dirs:
-        return argv
-    user = [a for a in argv if a.startswith("hydra.searchpath=")]
-    if user:
-        return argv  # the user's own search path wins; they can include ours explicitly
-    return [*argv, "hydra.searchpath=[" + ",".join(dirs) + "]"]
+    if dirs:
+        _register_searchpath_plugin(dirs)
+    return argv
+
+
+def _register_searchpath_plugin(dirs: list[str]) -> None:
+    from hydra.core.config_search_path import ConfigSearchPath
+    from hydra.core.plugins import Plugins
+    from hydra.plugins.search_path_plugin import SearchPathPlugin
+
+    class MorphdevPluginConfigs(SearchPathPlugin):
+        def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
+            for d in dirs:
+                search_path.append(provider="morphdev plugins", path=d)
+
+    Plugins.instance().register(MorphdevPluginConfigs)
 
 
 def resume_overrides(argv: list[str]) -> list[str]:
@@ -97,17 +115,32 @@ def precheck(argv: list[str]) -> None:
                     options = loader.get_group_options(key)
                     if isinstance(value, str) and value not in options:
                         fail(f"{key}={value}: unknown option; known: {', '.join(options)}")
-            user = [o for o in overrides if not o.startswith(("hydra.", "hydra/", "+hydra", "~hydra"))]
             try:
-                cfg = compose(config_name="config", overrides=user)
+                cfg = compose(config_name="config", overrides=overrides, return_hydra_config=True)
             except Exception as err:
                 fail(_first_line(err))
             try:
                 plan(cfg)
             except ConfigError as err:
                 fail(str(err))
+            check_writable(str(cfg.hydra.run.dir))
     finally:
         GlobalHydra.instance().clear()
+
+
+def check_writable(run_dir: str) -> None:
+    """Refuse an output directory that cannot be created or written, before any work."""
+    path = Path(run_dir).expanduser().absolute()
+    ancestor = path
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if ancestor.exists() and not ancestor.is_dir():
+        fail(f"hydra.run.dir={run_dir}: {ancestor} is a file, not a directory")
+    try:
+        probe = tempfile.mkdtemp(prefix=".morphdev-probe-", dir=ancestor)
+        os.rmdir(probe)
+    except OSError as err:
+        fail(f"hydra.run.dir={run_dir}: cannot write there ({err.strerror or err})")
 
 
 def _first_line(err: BaseException) -> str:
