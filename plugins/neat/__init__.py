@@ -1,1 +1,17 @@
-"""morphdev plugin: neat (being written)."""
+"""``learner=neat``: NEAT on neat-python 2.0.0 with the authors' MultiNEAT settings as defaults.
+
+Importing this package does not import neat-python; the learner imports it when built.
+"""
+from __future__ import annotations
+
+from morphdev import hookimpl
+
+from .config import NeatConfig
+from .learner import NeatLearner
+
+__all__ = ["NeatConfig", "NeatLearner"]
+
+
+@hookimpl
+def morphdev_register(registry):
+    registry.add("learner", "neat", NeatLearner, config=NeatConfig)

@@ -1,0 +1,273 @@
+"""``learner=neat``: NEAT from neat-python 2.0.0, driven one generation per ask/tell.
+
+``tell`` runs the body of ``neat.Population.run`` for one generation, in the same order
+(fitness, best, stagnation + reproduction, extinction, speciation), in the main process.
+Two MultiNEAT behaviours that neat-python lacks are added around it, each a config key:
+the dynamic compatibility threshold (``dynamic_compatibility``) and the periodic removal
+of the worst old species (``kill_worst_species_each``). See docs/learners.md.
+
+neat-python draws from Python's global ``random``. The learner keeps its own generator
+state and swaps it in only while neat-python runs, so other code using ``random`` between
+generations cannot change a run, and :meth:`state` can save it with the rest.
+"""
+from __future__ import annotations
+
+import os
+import random
+import tempfile
+from contextlib import contextmanager
+from typing import Any, Iterator
+
+import numpy as np
+
+from morphdev.learner import Learner
+
+from .config import NeatConfig, neat_ini
+from .network import NeatCandidates, compile_genome, usigmoid_activation
+from .state import (
+    genome_from_data,
+    genome_to_data,
+    peek_counter,
+    random_state_from_data,
+    random_state_to_data,
+    set_counter,
+    species_from_data,
+    species_to_data,
+)
+
+STATE_FORMAT = "morphdev.neat/1"
+
+
+def build_neat_config(cfg: NeatConfig, n_inputs: int, n_outputs: int):
+    """A ``neat.Config`` generated from ``cfg`` (through a temporary INI file), with usigmoid."""
+    import neat
+
+    fd, path = tempfile.mkstemp(suffix=".ini", prefix="morphdev-neat-")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(neat_ini(cfg, n_inputs, n_outputs))
+        config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction,
+                             neat.DefaultSpeciesSet, neat.DefaultStagnation, path)
+    finally:
+        os.unlink(path)
+    config.genome_config.add_activation("usigmoid", usigmoid_activation)
+    return config
+
+
+def _net_data(genome) -> dict:
+    """Just what :func:`compile_genome` reads (cheaper than the full ``genome_to_data``)."""
+    return {
+        "nodes": [{"key": k, "bias": n.bias, "response": n.response, "activation": n.activation,
+                   "aggregation": n.aggregation} for k, n in genome.nodes.items()],
+        "connections": [{"in": i, "out": o, "weight": c.weight, "enabled": c.enabled}
+                        for (i, o), c in genome.connections.items()],
+    }
+
+
+class NeatLearner(Learner):
+    """NEAT (neat-python 2.0.0) with the authors' MultiNEAT parameters as defaults.
+
+    Inputs are the episode's open-loop inputs (sine, bias); outputs pass the unsigned
+    sigmoid, one per controlled joint. Candidates compute a whole population's outputs with
+    numpy (flush, input, ``activations`` synchronous updates per control step).
+    """
+
+    def __init__(self, config: NeatConfig, n_inputs: int, n_outputs: int, seed: int):
+        super().__init__(config, n_inputs, n_outputs, seed)
+        from neat.reporting import ReporterSet
+
+        self.neat_config = build_neat_config(config, n_inputs, n_outputs)
+        nc = self.neat_config
+        self.reporters = ReporterSet()  # neat-python's reporter hooks; empty by default
+        self.stagnation = nc.stagnation_type(nc.stagnation_config, self.reporters)
+        self.reproduction = nc.reproduction_type(nc.reproduction_config, self.reporters, self.stagnation)
+        self.species = nc.species_set_type(nc.species_set_config, self.reporters)
+        self.generation = 0
+        self._best: dict | None = None
+        self._asked: list[int] | None = None
+        # The same state as ``random.seed(seed)`` (what ``neat.Population(seed=...)`` does).
+        self._random_state = random.Random(seed).getstate()
+        with self._neat_random():
+            self.population = self._create_population()
+            self.species.speciate(nc, self.population, self.generation)
+
+    # ------------------------------------------------------------------ the loop
+    def ask(self) -> NeatCandidates:
+        """The current population, compiled to arrays, in population order."""
+        self._asked = list(self.population)
+        nc = self.neat_config.genome_config
+        nets = [compile_genome(_net_data(self.population[k]), nc.input_keys, nc.output_keys)
+                for k in self._asked]
+        return NeatCandidates(nets, self.n_inputs, self.n_outputs, self.config.activations)
+
+    def tell(self, fitness: np.ndarray) -> None:
+        """One generation of neat-python's loop with the fitness of the last ``ask``."""
+        fitness = np.asarray(fitness, dtype=float).ravel()
+        keys = self._asked if self._asked is not None else list(self.population)
+        if fitness.shape[0] != len(keys):
+            raise ValueError(f"got {fitness.shape[0]} fitness values for {len(keys)} candidates")
+        if not np.all(np.isfinite(fitness)):
+            raise ValueError("fitness values must be finite (the core maps blow-ups to a finite worst)")
+        for k, f in zip(keys, fitness):
+            self.population[k].fitness = float(f)
+        self._asked = None
+        nc = self.neat_config
+        with self._neat_random():
+            best = None
+            for g in self.population.values():
+                if best is None or g.fitness > best.fitness:
+                    best = g
+            self.reporters.post_evaluate(nc, self.population, self.species, best)
+            if self._best is None or best.fitness > self._best["fitness"]:
+                self._best = self._best_data(best)
+            n_species = len(self.species.species)
+            self._kill_worst_species(best)
+            self.population = self.reproduction.reproduce(nc, self.species, nc.pop_size, self.generation)
+            if not self.species.species:
+                self.reporters.complete_extinction()
+                if not nc.reset_on_extinction:
+                    raise RuntimeError("neat: every species went extinct (learner.reset_on_extinction=false)")
+                self.population = self._create_population()
+            self._adapt_compatibility(n_species)
+            self.species.speciate(nc, self.population, self.generation)
+            self.reporters.end_generation(nc, self.population, self.species)
+        self.generation += 1
+
+    def _create_population(self) -> dict:
+        gc = self.neat_config.genome_config
+        # neat-python's "full" start adds a self-loop on every node of a recurrent genome;
+        # MultiNEAT's seed genome has only input->output links, so build it feed-forward.
+        recurrent = not gc.feed_forward
+        gc.feed_forward = True
+        try:
+            return self.reproduction.create_new(self.neat_config.genome_type, gc, self.neat_config.pop_size)
+        finally:
+            gc.feed_forward = not recurrent
+
+    def _adapt_compatibility(self, n_species: int) -> None:
+        """MultiNEAT's DynamicCompatibility: steer the species count into [min, max]."""
+        cfg = self.config
+        if not cfg.dynamic_compatibility:
+            return
+        ssc = self.neat_config.species_set_config
+        if n_species > cfg.max_species:
+            ssc.compatibility_threshold += cfg.compatibility_modifier
+        elif n_species < cfg.min_species:
+            ssc.compatibility_threshold -= cfg.compatibility_modifier
+        ssc.compatibility_threshold = max(ssc.compatibility_threshold, cfg.min_compatibility_threshold)
+
+    def _kill_worst_species(self, best) -> None:
+        """MultiNEAT's KillWorstSpeciesEach/KillWorstAge: drop the worst old species."""
+        each = self.config.kill_worst_species_each
+        if each <= 0 or self.generation == 0 or self.generation % each != 0:
+            return
+        species = self.species.species
+        if len(species) < 2:
+            return
+        old = [s for sid, s in sorted(species.items())
+               if self.generation - s.created >= self.config.kill_worst_age and best.key not in s.members]
+        if not old:
+            return
+        worst = min(old, key=lambda s: (max(m.fitness for m in s.members.values()), s.key))
+        del species[worst.key]
+
+    @contextmanager
+    def _neat_random(self) -> Iterator[None]:
+        outside = random.getstate()
+        random.setstate(self._random_state)
+        try:
+            yield
+        finally:
+            self._random_state = random.getstate()
+            random.setstate(outside)
+
+    # ------------------------------------------------------------------ results
+    def _best_data(self, genome) -> dict:
+        gc = self.neat_config.genome_config
+        data = genome_to_data(genome, enabled_only=True)
+        for c in data["connections"]:
+            del c["enabled"]
+        return {
+            "format": "neat-python genome",
+            "library": "neat-python",
+            "library_version": self.library_version(),
+            "fitness": float(genome.fitness),
+            "key": genome.key,
+            "generation": self.generation,
+            "input_keys": list(gc.input_keys),
+            "output_keys": list(gc.output_keys),
+            "activations": self.config.activations,
+            "nodes": data["nodes"],
+            "connections": data["connections"],
+        }
+
+    def best(self) -> dict:
+        """The best genome ever evaluated, as plain data (nodes, enabled links, fitness)."""
+        if self._best is None:
+            raise RuntimeError("no generation has been told yet")
+        return self._best
+
+    @classmethod
+    def controller_from(cls, data: dict) -> NeatCandidates:
+        """A one-genome :class:`NeatCandidates` from :meth:`best`'s data (no learner needed)."""
+        net = compile_genome(data, data["input_keys"], data["output_keys"])
+        return NeatCandidates([net], len(data["input_keys"]), len(data["output_keys"]), int(data.get("activations", 2)))
+
+    @staticmethod
+    def library_version() -> str:
+        import neat
+
+        return neat.__version__
+
+    # ------------------------------------------------------------------ resume
+    def state(self) -> dict:
+        """Everything needed to continue bit-identically, as JSON-compatible data.
+
+        Not kept: neat-python's ``reproduction.ancestors`` (a parent log evolution never reads).
+        """
+        gc = self.neat_config.genome_config
+        tracker = self.reproduction.innovation_tracker
+        return {
+            "format": STATE_FORMAT,
+            "library_version": self.library_version(),
+            "n_inputs": self.n_inputs,
+            "n_outputs": self.n_outputs,
+            "generation": self.generation,
+            "population": [genome_to_data(g) for g in self.population.values()],
+            "species": species_to_data(self.species, self.population),
+            "next_genome_key": peek_counter(self.reproduction, "genome_indexer"),
+            "next_node_key": peek_counter(gc, "node_indexer"),
+            "innovation": {
+                "global_counter": tracker.global_counter,
+                "generation_innovations": [[i, o, t, n] for (i, o, t), n in tracker.generation_innovations.items()],
+            },
+            "compatibility_threshold": self.neat_config.species_set_config.compatibility_threshold,
+            "best": self._best,
+            "asked": self._asked,
+            "random": random_state_to_data(self._random_state),
+        }
+
+    def load_state(self, state: dict) -> None:
+        """Restore :meth:`state`'s data (e.g. after ``json.loads``)."""
+        if state.get("format") != STATE_FORMAT:
+            raise ValueError(f"not a neat learner state (format {state.get('format')!r}, expected {STATE_FORMAT!r})")
+        if (state["n_inputs"], state["n_outputs"]) != (self.n_inputs, self.n_outputs):
+            raise ValueError(
+                f"state is for {state['n_inputs']} inputs/{state['n_outputs']} outputs, "
+                f"this learner has {self.n_inputs}/{self.n_outputs}"
+            )
+        gc = self.neat_config.genome_config
+        self.generation = int(state["generation"])
+        self.population = {d["key"]: genome_from_data(d, gc) for d in state["population"]}
+        species_from_data(state["species"], self.species, self.population, gc)
+        set_counter(self.reproduction, "genome_indexer", state["next_genome_key"])
+        set_counter(gc, "node_indexer", state["next_node_key"])
+        tracker = self.reproduction.innovation_tracker
+        tracker.global_counter = int(state["innovation"]["global_counter"])
+        tracker.generation_innovations = {(i, o, t): n for i, o, t, n in state["innovation"]["generation_innovations"]}
+        gc.innovation_tracker = tracker
+        self.reproduction.ancestors = {}
+        self.neat_config.species_set_config.compatibility_threshold = float(state["compatibility_threshold"])
+        self._best = state["best"]
+        self._asked = state["asked"]
+        self._random_state = random_state_from_data(state["random"])

@@ -1,0 +1,124 @@
+"""neat-python objects <-> plain data (JSON), without pickle.
+
+neat-python 2.0.0 checkpoints with pickle, and pickling its config consumes a node id
+(DESIGN.md, known pitfalls), so a pickled run diverges from an unpickled one. Here every
+piece of state is read into lists and dicts, and counters are read by taking their next
+value and putting a fresh counter starting at that same value back in place: the live
+objects continue exactly as if nothing had been read.
+
+Dict orders are kept (lists in insertion order): neat-python's random choices iterate
+over ``genome.nodes`` and ``genome.connections``, so order is part of the state.
+"""
+from __future__ import annotations
+
+import itertools
+from typing import Any
+
+
+def peek_counter(obj: Any, attr: str) -> int | None:
+    """The next value of the ``itertools.count`` at ``obj.attr``, leaving it unconsumed."""
+    counter = getattr(obj, attr)
+    if counter is None:
+        return None
+    value = next(counter)
+    setattr(obj, attr, itertools.count(value))
+    return value
+
+
+def set_counter(obj: Any, attr: str, value: int | None) -> None:
+    setattr(obj, attr, None if value is None else itertools.count(value))
+
+
+def _gene_attrs(gene) -> dict:
+    return {a.name: getattr(gene, a.name) for a in gene._gene_attributes}
+
+
+def genome_to_data(genome, enabled_only: bool = False) -> dict:
+    """A genome as plain data: nodes and connections in their dict order, and its fitness."""
+    nodes = [{"key": k, **_gene_attrs(n)} for k, n in genome.nodes.items()]
+    conns = []
+    for (i, o), c in genome.connections.items():
+        if enabled_only and not c.enabled:
+            continue
+        conns.append({"in": i, "out": o, "innovation": c.innovation, **_gene_attrs(c)})
+    return {"key": genome.key, "fitness": genome.fitness, "nodes": nodes, "connections": conns}
+
+
+def genome_from_data(data: dict, genome_config):
+    """Rebuild a neat-python genome (of the config's types) from :func:`genome_to_data`."""
+    from neat.genome import DefaultGenome
+
+    genome = DefaultGenome(data["key"])
+    genome.fitness = data["fitness"]
+    node_type = genome_config.node_gene_type
+    conn_type = genome_config.connection_gene_type
+    for nd in data["nodes"]:
+        node = node_type(nd["key"])
+        for a in node._gene_attributes:
+            setattr(node, a.name, nd[a.name])
+        genome.nodes[nd["key"]] = node
+    for cd in data["connections"]:
+        key = (cd["in"], cd["out"])
+        conn = conn_type(key, innovation=cd["innovation"])
+        for a in conn._gene_attributes:
+            setattr(conn, a.name, cd[a.name])
+        genome.connections[key] = conn
+    return genome
+
+
+def species_to_data(species_set, population: dict) -> dict:
+    """The species set: species (members, representative, history) and the id counter."""
+    out = []
+    for sid, s in species_set.species.items():
+        rep = s.representative
+        entry = {
+            "key": s.key,
+            "created": s.created,
+            "last_improved": s.last_improved,
+            "fitness": s.fitness,
+            "adjusted_fitness": s.adjusted_fitness,
+            "fitness_history": list(s.fitness_history),
+            "members": list(s.members),
+            "representative": None if rep is None else rep.key,
+        }
+        # Normally the representative is a member of the current population; if not, keep
+        # the genome itself so speciation distances stay the same.
+        if rep is not None and population.get(rep.key) is not rep:
+            entry["representative_genome"] = genome_to_data(rep)
+        out.append(entry)
+    return {
+        "next_key": peek_counter(species_set, "indexer"),
+        "species": out,
+        "genome_to_species": [[g, s] for g, s in species_set.genome_to_species.items()],
+    }
+
+
+def species_from_data(data: dict, species_set, population: dict, genome_config) -> None:
+    """Restore :func:`species_to_data` into an existing ``DefaultSpeciesSet``."""
+    from neat.species import Species
+
+    species_set.species = {}
+    for entry in data["species"]:
+        s = Species(entry["key"], entry["created"])
+        s.last_improved = entry["last_improved"]
+        s.fitness = entry["fitness"]
+        s.adjusted_fitness = entry["adjusted_fitness"]
+        s.fitness_history = list(entry["fitness_history"])
+        s.members = {gid: population[gid] for gid in entry["members"]}
+        if "representative_genome" in entry:
+            s.representative = genome_from_data(entry["representative_genome"], genome_config)
+        elif entry["representative"] is not None:
+            s.representative = population[entry["representative"]]
+        species_set.species[s.key] = s
+    species_set.genome_to_species = {g: s for g, s in data["genome_to_species"]}
+    set_counter(species_set, "indexer", data["next_key"])
+
+
+def random_state_to_data(state: tuple) -> list:
+    version, internal, gauss_next = state
+    return [version, list(internal), gauss_next]
+
+
+def random_state_from_data(data: list) -> tuple:
+    version, internal, gauss_next = data
+    return (version, tuple(internal), gauss_next)

@@ -1,0 +1,268 @@
+"""The NEAT learner on neat-python 2.0.0: exact network semantics, seeding, plain-data resume.
+
+The unit tests use a cheap deterministic fitness (a function of the outputs); one short
+test runs the real MuJoCo backend.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import random
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+neat = pytest.importorskip("neat")
+
+from morphdev.config import ConfigError  # noqa: E402
+from morphdev.episode import EpisodeConfig, open_loop_inputs  # noqa: E402
+from morphdev.registry import get_registry  # noqa: E402
+from morphdev_plugins.neat import NeatConfig, NeatLearner  # noqa: E402
+from morphdev_plugins.neat.network import usigmoid_activation  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+INPUTS = open_loop_inputs(EpisodeConfig())  # [30, 2]: 2 sin(k), 1
+
+
+def make(population=20, n_outputs=16, seed=0, **kw) -> NeatLearner:
+    return get_registry().build("learner", "neat", {"population": population, **kw},
+                                n_inputs=2, n_outputs=n_outputs, seed=seed)
+
+
+def toy_fitness(out: np.ndarray) -> np.ndarray:
+    """Deterministic, cheap, rewards structure: outputs following a phase-shifted sine."""
+    k = np.arange(out.shape[1])
+    phase = np.linspace(0, np.pi, out.shape[2])
+    target = 0.5 + 0.4 * np.sin(k[:, None] + phase[None, :])
+    return -np.mean((out - target) ** 2, axis=(1, 2))
+
+
+def run(learner: NeatLearner, generations: int) -> list[np.ndarray]:
+    outs = []
+    for _ in range(generations):
+        out = learner.ask().outputs(INPUTS)
+        outs.append(out)
+        learner.tell(toy_fitness(out))
+    return outs
+
+
+@pytest.fixture(scope="module")
+def evolved() -> NeatLearner:
+    """A learner after enough generations to have hidden nodes and recurrent links."""
+    learner = make(population=30, seed=4)
+    run(learner, 12)
+    return learner
+
+
+def neat_outputs(learner: NeatLearner, genome, inputs: np.ndarray, activations: int = 2) -> np.ndarray:
+    """neat-python's own RecurrentNetwork: flush, set inputs, activate n times, per step."""
+    net = neat.nn.RecurrentNetwork.create(genome, learner.neat_config)
+    rows = []
+    for u in inputs:
+        net.reset()
+        for _ in range(activations):
+            out = net.activate(list(u))
+        rows.append(out)
+    return np.array(rows)
+
+
+# ---------------------------------------------------------------------------- config
+def test_yaml_matches_schema():
+    data = yaml.safe_load((ROOT / "conf" / "learner" / "neat.yaml").read_text())
+    assert data.pop("name") == "neat"
+    defaults = NeatConfig()
+    assert set(data) == {f.name for f in dataclasses.fields(NeatConfig)}
+    for key, value in data.items():
+        assert value == getattr(defaults, key), key
+    assert defaults.population == 50
+
+
+@pytest.mark.parametrize("section, key", [
+    ({"population": 1}, "learner.population"),
+    ({"conn_add_prob": 1.5}, "learner.conn_add_prob"),
+    ({"survival_threshold": 0.0}, "learner.survival_threshold"),
+    ({"activation": "tanh"}, "learner.activation"),
+    ({"min_species": 5, "max_species": 3}, "learner.max_species"),
+    ({"weight_mutate_rate": 0.95, "weight_replace_rate": 0.1}, "learner.weight_replace_rate"),
+])
+def test_bad_values_name_the_key(section, key):
+    with pytest.raises(ConfigError) as err:
+        get_registry().config("learner", "neat", section, prefix="learner")
+    assert str(err.value).startswith(key) and "\n" not in str(err.value)
+
+
+def test_generated_neat_config_follows_the_settings():
+    learner = make(population=12, n_outputs=8)
+    nc = learner.neat_config
+    gc = nc.genome_config
+    assert nc.pop_size == 12 and gc.num_inputs == 2 and gc.num_outputs == 8
+    assert gc.feed_forward is False
+    assert nc.reproduction_config.survival_threshold == 0.3
+    assert gc.conn_add_prob == 0.5 and gc.node_add_prob == 0.5 and gc.conn_delete_prob == 0.01
+    assert gc.weight_max_value == 10.0 and gc.weight_min_value == -10.0
+    # The seed genome: every input to every output, no self-loops, weights in [-1, 1].
+    for g in learner.population.values():
+        assert set(g.connections) == {(i, o) for i in (-1, -2) for o in range(8)}
+        assert all(-1.0 <= c.weight <= 1.0 for c in g.connections.values())
+        assert all(n.activation == "usigmoid" and n.bias == 0.0 and n.response == 1.0 for n in g.nodes.values())
+    assert NeatLearner.library_version() == "2.0.0"
+
+
+def test_usigmoid_is_the_unsigned_sigmoid_and_neat_sigmoid_is_steeper():
+    for x in np.linspace(-8, 8, 33):
+        assert usigmoid_activation(x) == pytest.approx(1.0 / (1.0 + math.exp(-x)), abs=1e-15)
+    sig = neat.activations.sigmoid_activation
+    assert sig(1.0) == pytest.approx(1.0 / (1.0 + math.exp(-5.0)))  # why ours is registered
+    assert usigmoid_activation(-1000.0) == pytest.approx(0.0) and usigmoid_activation(1000.0) == 1.0
+
+
+# ---------------------------------------------------------------------------- network
+def test_batched_outputs_equal_neat_recurrent_network(evolved):
+    genomes = list(evolved.population.values())
+    hidden = sum(len(g.nodes) > 16 for g in genomes)
+    cands = evolved.ask()
+    assert cands.recurrent and hidden > 0, "the evolved population should exercise hidden and recurrent nodes"
+    out = cands.outputs(INPUTS)
+    assert out.shape == (len(genomes), 30, 16)
+    for p, genome in enumerate(genomes):
+        np.testing.assert_allclose(out[p], neat_outputs(evolved, genome, INPUTS), rtol=0, atol=1e-12)
+
+
+def test_more_activations_follow_neat_too(evolved):
+    cfg = dataclasses.replace(evolved.config, activations=3)
+    genomes = list(evolved.population.values())[:8]
+    from morphdev_plugins.neat.network import NeatCandidates, compile_genome
+    from morphdev_plugins.neat.state import genome_to_data
+
+    gc = evolved.neat_config.genome_config
+    nets = [compile_genome(genome_to_data(g), gc.input_keys, gc.output_keys) for g in genomes]
+    out = NeatCandidates(nets, 2, 16, cfg.activations).outputs(INPUTS)
+    for p, genome in enumerate(genomes):
+        np.testing.assert_allclose(out[p], neat_outputs(evolved, genome, INPUTS, 3), rtol=0, atol=1e-12)
+
+
+def test_policy_equals_batched_outputs(evolved):
+    cands = evolved.ask()
+    out = cands.outputs(INPUTS)
+    policy = cands.policy(3)
+    step = np.array([policy(u) for u in INPUTS])
+    np.testing.assert_allclose(step, out[3], rtol=0, atol=1e-15)
+
+
+# ---------------------------------------------------------------------------- seeding
+def test_same_seed_same_generations_and_global_random_is_left_alone():
+    a, b, c = make(seed=7), make(seed=7), make(seed=8)
+    outs_a = run(a, 4)
+    outs_b = []
+    for _ in range(4):
+        random.random()  # other code using Python's random must not change the run
+        out = b.ask().outputs(INPUTS)
+        outs_b.append(out)
+        b.tell(toy_fitness(out))
+    for x, y in zip(outs_a, outs_b):
+        assert np.array_equal(x, y)
+    assert a.best() == b.best()
+    assert not np.array_equal(run(c, 1)[0], outs_a[0])
+    state = random.getstate()
+    run(make(seed=9), 1)
+    assert random.getstate() == state
+
+
+def test_best_is_plain_data_and_replays(evolved):
+    learner = make(seed=2)
+    outs, told = [], []
+    for _ in range(5):
+        out = learner.ask().outputs(INPUTS)
+        fit = toy_fitness(out)
+        outs.append(out)
+        told.append(fit)
+        learner.tell(fit)
+    data = json.loads(json.dumps(learner.best()))
+    assert data["fitness"] == max(f.max() for f in told)
+    g = data["generation"]
+    p = int(np.argmax(told[g]))
+    assert told[g][p] == data["fitness"]
+    assert all("enabled" not in c for c in data["connections"])
+    replay = NeatLearner.controller_from(data)
+    assert replay.size == 1
+    np.testing.assert_allclose(replay.outputs(INPUTS)[0], outs[g][p], rtol=0, atol=1e-15)
+
+
+# ---------------------------------------------------------------------------- resume
+def test_state_json_round_trip_continues_bit_identically():
+    straight = make(seed=11)
+    outs_straight = run(straight, 6)
+
+    first = make(seed=11)
+    outs = run(first, 3)
+    text = json.dumps(first.state())
+    resumed = make(seed=999)  # the state, not the seed, decides what follows
+    resumed.load_state(json.loads(text))
+    outs += run(resumed, 3)
+
+    for x, y in zip(outs_straight, outs):
+        assert np.array_equal(x, y)
+    assert resumed.best() == straight.best()
+    assert json.dumps(resumed.state()) == json.dumps(straight.state())
+
+
+def test_reading_the_state_does_not_change_the_run():
+    # neat-python's own checkpoint (pickle) consumes a node id; state() must not.
+    quiet, chatty = make(seed=5), make(seed=5)
+    outs_q = run(quiet, 5)
+    outs_c = []
+    for _ in range(5):
+        chatty.state()
+        out = chatty.ask().outputs(INPUTS)
+        chatty.state()
+        outs_c.append(out)
+        chatty.tell(toy_fitness(out))
+    for x, y in zip(outs_q, outs_c):
+        assert np.array_equal(x, y)
+
+
+def test_load_state_refuses_foreign_data():
+    learner = make(n_outputs=8)
+    with pytest.raises(ValueError, match="format"):
+        learner.load_state({"format": "cmaes"})
+    other = make(n_outputs=16).state()
+    with pytest.raises(ValueError, match="outputs"):
+        learner.load_state(other)
+
+
+def test_tell_checks_its_input():
+    learner = make(population=6)
+    learner.ask()
+    with pytest.raises(ValueError, match="6 candidates"):
+        learner.tell(np.zeros(5))
+    with pytest.raises(ValueError, match="finite"):
+        learner.tell(np.array([0, 1, 2, np.nan, 4, 5.0]))
+
+
+# ---------------------------------------------------------------------------- MuJoCo
+def test_short_mujoco_run_replays_its_best():
+    pytest.importorskip("mujoco")
+    from morphdev.episode import fitness_from
+    from morphdev.evaluator import SimulatorSpec
+
+    reg = get_registry()
+    ep = EpisodeConfig()
+    sim = SimulatorSpec("mujoco", {}, dataclasses.asdict(ep)).build()
+    body = reg.build("morphology", "legged", {"legs": 4}).body(1.0)
+    learner = make(population=6, n_outputs=body.n_controls, seed=3)
+    inputs = open_loop_inputs(ep)
+
+    def evaluate(cands):
+        res = sim.simulate_batch(body, body.targets_from_unit(cands.outputs(inputs)))
+        return fitness_from(res.front_start, res.front_end, res.unstable, ep)[0]
+
+    for _ in range(3):
+        fit = evaluate(learner.ask())
+        assert np.all(np.isfinite(fit))
+        learner.tell(fit)
+    best = json.loads(json.dumps(learner.best()))
+    assert evaluate(NeatLearner.controller_from(best))[0] == pytest.approx(best["fitness"], abs=1e-9)
+    sim.close()
