@@ -161,3 +161,15 @@ def test_a_blow_up_is_marked_unstable_not_raised():
     assert result.unstable.all()
     fit, bad = fitness_from(result.front_start, result.front_end, result.unstable, EP)
     assert bad.all() and np.all(fit == EP.unstable_fitness)
+
+
+def test_threads_give_the_same_results(quadruped):
+    body = quadruped.body(1.0)
+    targets = body.targets_from_unit(np.random.default_rng(11).random((4, EP.control_steps, body.n_controls)))
+    s = DartSimulator()
+    try:
+        one = forward(s.simulate_batch(body, targets, threads=1))
+        two = forward(s.simulate_batch(body, targets, threads=2))
+    finally:
+        s.close()
+    assert np.max(np.abs(one - two)) <= DartSimulator.deterministic

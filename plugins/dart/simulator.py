@@ -48,13 +48,16 @@ def quaternion_wxyz(r: np.ndarray) -> np.ndarray:
 class DartSimulator(Simulator):
     """Backend ``sim=dart``: see the module docstring and docs/backends.md."""
 
-    native_batch = False
+    native_batch = True  # simulate_batch(threads=N) steps N worlds in N threads
     #: Same controls after a reset give the same fitness within this (not bitwise).
     deterministic = 1e-9
 
     def __init__(self, config: DartConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or DartConfig(), episode or EpisodeConfig())
         self._cache: dict[tuple, object] = {}
+        self._extra: list[DartSimulator] = []  # one more simulator per extra thread
+        self._pool = None
+        self._pool_size = 0
 
     # -- model cache and reset ------------------------------------------------------------
     def compiled(self, body: Body):
@@ -138,14 +141,42 @@ class DartSimulator(Simulator):
 
     # -- the Simulator interface ----------------------------------------------------------
     def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
-        """One episode per row of ``targets`` [P, control_steps, controls], in this thread."""
+        """One episode per row of ``targets`` [P, control_steps, controls].
+
+        ``threads > 1`` splits the rows over that many threads, each stepping its own world
+        (dartpy releases the GIL inside ``World.step``); every episode starts from a reset,
+        so the result does not depend on ``threads``.
+        """
         targets = np.asarray(targets, dtype=float)
         p = targets.shape[0]
         start, end, unstable = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p, dtype=bool)
-        for i in range(p):
-            rows = targets[i]
-            start[i], end[i], unstable[i] = self._episode(body, lambda k, obs, rows=rows: rows[k])
+
+        def run(lane: "DartSimulator", rows: range) -> None:
+            for i in rows:
+                start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k])
+
+        n = max(1, min(int(threads), p))
+        if n == 1:
+            run(self, range(p))
+        else:
+            lanes = self._lanes(n)
+            chunks = np.array_split(np.arange(p), n)
+            futures = [self._pool.submit(run, lane, range(c[0], c[-1] + 1)) for lane, c in zip(lanes, chunks) if len(c)]
+            for f in futures:
+                f.result()
         return BatchResult(front_start=start, front_end=end, unstable=unstable)
+
+    def _lanes(self, n: int) -> list["DartSimulator"]:
+        """``n`` simulators (this one first), each with its own worlds, and a pool of ``n``."""
+        from concurrent.futures import ThreadPoolExecutor
+
+        while len(self._extra) < n - 1:
+            self._extra.append(DartSimulator(self.config, self.episode))
+        if self._pool is None or self._pool_size < n:
+            if self._pool is not None:
+                self._pool.shutdown()
+            self._pool, self._pool_size = ThreadPoolExecutor(n, thread_name_prefix="dart"), n
+        return [self] + self._extra[: n - 1]
 
     def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
         """One closed-loop episode; the observation is the controlled joints' positions."""
@@ -205,6 +236,12 @@ class DartSimulator(Simulator):
         return float(self.compiled(body).robot.getMass())
 
     def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+        for lane in self._extra:
+            lane.close()
+        self._extra.clear()
         self._cache.clear()
 
     @staticmethod
