@@ -14,3 +14,7 @@ max_force: 50.0
 stroke: 0.075
 friction: 1.0
 start_clearance: 0.001
+# What the growth stage develops: leg_length (the paper), range_of_motion or torque.
+grows: leg_length
+range_start_fraction: 0.25
+torque_start_fraction: 0.25

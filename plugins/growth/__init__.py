@@ -1,12 +1,20 @@
-"""Growth schedules: ``none`` (the reference) and ``linear`` (the paper's leg growth)."""
+"""Growth schedules: ``none`` (the reference), ``linear`` (the paper's leg growth), and
+``step``, ``sigmoid``, ``onset``. A schedule gives the stage; what grows is the morphology's
+business (the legged family: leg length, or range of motion / torque with ``morph.grows``)."""
 from __future__ import annotations
 
 from morphdev import hookimpl
 
+from .onset import OnsetConfig, OnsetGrowth
 from .schedules import LinearConfig, LinearGrowth, NoGrowth, NoGrowthConfig
+from .sigmoid import SigmoidConfig, SigmoidGrowth
+from .step import StepConfig, StepGrowth
 
 
 @hookimpl
 def morphdev_register(registry):
     registry.add("growth", "none", NoGrowth, config=NoGrowthConfig)
     registry.add("growth", "linear", LinearGrowth, config=LinearConfig)
+    registry.add("growth", "step", StepGrowth, config=StepConfig)
+    registry.add("growth", "sigmoid", SigmoidGrowth, config=SigmoidConfig)
+    registry.add("growth", "onset", OnsetGrowth, config=OnsetConfig)

@@ -17,6 +17,13 @@ Geometry (documented in docs/morphology.md; every frame axis-aligned at zero pos
   = 0.05 + 0.05 + e = 0.10 m + e. Standing on straight legs the body's centre is
   ``segment_length + e`` above the ground (the foot tip is segment 2's length below the hip).
 - Each segment is a box 0.05 long (along its own direction) x 0.025 x 0.005, 0.25 kg.
+
+What grows with the stage is ``grows``: ``leg_length`` (the paper: the prismatic extension
+``stage * stroke``), ``range_of_motion`` (legs at full length; the revolute limits are
+``+-joint_range_deg * (f + (1 - f) * stage)`` with f = ``range_start_fraction``) or
+``torque`` (legs at full length; the revolute cap is ``max_torque * (f + (1 - f) * stage)``
+with f = ``torque_start_fraction``). Backends compile limits and caps from the body, so the
+three work on every backend.
 """
 from __future__ import annotations
 
@@ -46,6 +53,12 @@ class LeggedConfig:
     stroke: float = bounded(0.075, ge=0.0, help="prismatic stroke = leg growth (m)")
     friction: float = bounded(1.0, ge=0.0, help="sliding friction coefficient of the robot")
     start_clearance: float = bounded(0.001, ge=0.0, help="extra start height above the ground (m)")
+    grows: str = bounded("leg_length", choices=["leg_length", "range_of_motion", "torque"],
+                         help="what the growth stage develops (the other two stay at their final value)")
+    range_start_fraction: float = bounded(
+        0.25, gt=0.0, le=1.0, help="grows=range_of_motion: revolute range at stage 0, as a fraction of the final")
+    torque_start_fraction: float = bounded(
+        0.25, gt=0.0, le=1.0, help="grows=torque: revolute servo cap at stage 0, as a fraction of the final")
 
     def check(self, prefix: str) -> None:
         if self.legs % 2:
@@ -58,7 +71,26 @@ class LeggedMorphology(Morphology):
     """The paper's robots: ``legs`` = 4, 6, 8 with body 0.30/0.60/0.90 m long."""
 
     def extension(self, stage: float) -> float:
+        """Prismatic extension (m): grows with the stage only when ``grows`` is leg_length."""
+        if self.config.grows != "leg_length":
+            return float(self.config.stroke)
         return float(min(max(stage, 0.0), 1.0) * self.config.stroke)
+
+    def _scale(self, stage: float, quantity: str, start_fraction: float) -> float:
+        if self.config.grows != quantity:
+            return 1.0
+        s = min(max(stage, 0.0), 1.0)
+        return start_fraction + (1.0 - start_fraction) * s
+
+    def joint_range(self, stage: float) -> float:
+        """Revolute limit +- (rad) at ``stage``."""
+        c = self.config
+        return math.radians(c.joint_range_deg) * self._scale(stage, "range_of_motion", c.range_start_fraction)
+
+    def torque(self, stage: float) -> float:
+        """Revolute servo cap (N m) at ``stage``."""
+        c = self.config
+        return c.max_torque * self._scale(stage, "torque", c.torque_start_fraction)
 
     def growth_quantity(self, stage: float) -> float:
         """Leg length hip to foot tip (m): 2 segments + extension."""
@@ -72,7 +104,7 @@ class LeggedMorphology(Morphology):
         c = self.config
         ext = self.extension(stage)
         L, w, t, m = c.segment_length, c.segment_width, c.segment_thickness, c.segment_mass
-        rng = math.radians(c.joint_range_deg)
+        rng, torque = self.joint_range(stage), self.torque(stage)
         bx, by, bz = c.body_size
         links = [Link("body", None, (0.0, 0.0, 0.0), (bx, by, bz), (0.0, 0.0, 0.0), c.body_mass)]
         # Legs front to back, left before right, so controller outputs follow that order.
@@ -81,11 +113,11 @@ class LeggedMorphology(Morphology):
                 leg = f"leg{i}{side}"
                 links.append(Link(
                     f"{leg}_coxa", "body", (x, sy * by / 2, 0.0), (w, L, t), (0.0, sy * L / 2, 0.0), m,
-                    Joint(f"{leg}_swing", "revolute", (0.0, 0.0, sy * 1.0), -rng, rng, c.max_torque),
+                    Joint(f"{leg}_swing", "revolute", (0.0, 0.0, sy * 1.0), -rng, rng, torque),
                 ))
                 links.append(Link(
                     f"{leg}_femur", f"{leg}_coxa", (0.0, sy * L, 0.0), (w, t, L), (0.0, 0.0, -L / 2), m,
-                    Joint(f"{leg}_lift", "revolute", (sy * 1.0, 0.0, 0.0), -rng, rng, c.max_torque),
+                    Joint(f"{leg}_lift", "revolute", (sy * 1.0, 0.0, 0.0), -rng, rng, torque),
                 ))
                 links.append(Link(
                     f"{leg}_tibia", f"{leg}_femur", (0.0, 0.0, 0.0), (w, t, L), (0.0, 0.0, -L / 2), m,
@@ -99,7 +131,8 @@ class LeggedMorphology(Morphology):
             front=(bx / 2, 0.0, 0.0),
             stage=float(stage),
             friction=c.friction,
-            params={"leg_length": self.growth_quantity(stage)},
+            params={"leg_length": self.growth_quantity(stage), "grows": c.grows,
+                    "joint_range_deg": math.degrees(rng), "max_torque": torque},
         )
 
     def standing_height(self, stage: float) -> float:
