@@ -12,6 +12,13 @@ generations: 300
 seed: 0
 progress: true
 
+# A rerun recording in the run directory (record=false turns it off). The best individual
+# of every `every`-th generation (and of the last) is re-simulated with poses captured.
+record:
+  name: rerun
+  every: 10
+  file: recording.rrd
+
 # The episode, shared by every backend (spec/PAPER-PROTOCOL.md).
 episode:
   control_steps: 30

@@ -21,7 +21,7 @@ from .rundir import read_json, write_json
 FORMAT = 1
 FILE = "checkpoint.json"
 # Keys that do not change results: a resumed run may differ in them.
-IGNORED_KEYS = ("progress", "resume", "generations")
+IGNORED_KEYS = ("progress", "resume", "generations", "record")
 
 
 def fingerprint(config: dict) -> str:

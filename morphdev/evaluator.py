@@ -40,6 +40,8 @@ class Evaluation:
     fitness: np.ndarray
     unstable: np.ndarray
     raw: BatchResult | None = None
+    # The joint targets that were simulated [P, K, A] (open loop only): recordings replay them.
+    targets: np.ndarray | None = None
 
 
 class Evaluator(ABC):
@@ -57,13 +59,14 @@ class Evaluator(ABC):
         Open-loop candidates: the whole population's targets are computed here, in the
         calling process, and handed to :meth:`simulate` as one array.
         """
+        targets = None
         if candidates.open_loop:
             targets = body.targets_from_unit(candidates.outputs(self.inputs))
             raw = self.simulate(body, targets)
         else:
             raw = self.simulate_closed_loop(body, candidates)
         fitness, unstable = fitness_from(raw.front_start, raw.front_end, raw.unstable, self.episode)
-        return Evaluation(fitness=fitness, unstable=unstable, raw=raw)
+        return Evaluation(fitness=fitness, unstable=unstable, raw=raw, targets=targets)
 
     @abstractmethod
     def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:

@@ -16,7 +16,6 @@ import random
 import sys
 import time
 from dataclasses import dataclass
-from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
@@ -66,6 +65,11 @@ def plan(cfg: DictConfig) -> Plan:
     top = {k: cfg[k] for k in ("generations", "seed", "episode", "progress") if k in cfg}
     run = validate_section(RunConfig, top, "")
     names, configs = {}, {}
+    record = cfg.get("record")
+    if record not in (None, False):
+        section = _section(cfg, "record")
+        names["record"] = section.get("name") or "rerun"
+        configs["record"] = registry.config("recorder", names["record"], section, "record")
     for group, kind in GROUPS.items():
         section = _section(cfg, group)
         name = section.get("name")
@@ -76,19 +80,19 @@ def plan(cfg: DictConfig) -> Plan:
     return Plan(run=run, names=names, configs=configs)
 
 
-def _versions(plan: Plan, simulator_cls, learner_cls) -> dict:
-    def dist(name: str) -> str:
-        try:
-            return version(name)
-        except PackageNotFoundError:
-            return "not installed"
-
+def _versions(spec: SimulatorSpec, learner) -> dict:
+    """Versions for summary.json (the simulator object is cheap: it compiles models lazily)."""
+    simulator = spec.build()
+    try:
+        engine = simulator.engine_version()
+    finally:
+        simulator.close()
     return {
         "morphdev": __version__,
         "python": platform.python_version(),
         "numpy": np.__version__,
-        "engine": simulator_cls.engine_version(),
-        "learner_library": learner_cls.library_version(),
+        "engine": engine,
+        "learner_library": learner.library_version(),
     }
 
 
@@ -124,8 +128,10 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None) -> dict:
     learner = learner_entry.factory(p.configs["learner"], n_inputs=N_INPUTS, n_outputs=first_body.n_controls, seed=p.run.seed)
     spec = p.spec()
     evaluator = registry.entry("evaluator", p.names["evaluator"]).factory(p.configs["evaluator"], spec=spec)
-    simulator_cls = registry.entry("simulator", p.names["sim"]).factory
     hook = get_plugin_manager().hook
+    recorder = None
+    if "record" in p.names:
+        recorder = registry.entry("recorder", p.names["record"]).factory(p.configs["record"], run_dir=out.path, names=p.names)
 
     rows: list[dict] = []
     evaluations, best_ever, first = 0, -np.inf, 0
@@ -135,6 +141,8 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None) -> dict:
         rows, evaluations, best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
         first = saved["generation"] + 1
         print(f"morphdev: resuming {out.path} after generation {saved['generation']}", flush=True)
+        for row in rows if recorder else ():
+            recorder.generation(row)
     started = time.perf_counter()
     last_saved = first - 1
     try:
@@ -167,6 +175,8 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None) -> dict:
                 "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations, "best_ever": best_ever,
             })
             last_saved = g
+            if recorder is not None:
+                _record(recorder, evaluator, body, result, row, g == p.run.generations - 1)
             if p.run.progress:
                 print(progress_line(row, p.run.generations), flush=True)
             hook.morphdev_generation_end(generation=g, record=row, run_dir=str(out.path))
@@ -175,15 +185,26 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None) -> dict:
               "run the same command again to resume", file=sys.stderr, flush=True)
         raise SystemExit(130) from None
     finally:
+        if recorder is not None:
+            recorder.close()
         evaluator.close()
     summary = {
         "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
         "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
         "wall_s": round(time.perf_counter() - started, 3), "names": p.names,
-        "versions": _versions(p, simulator_cls, learner_entry.factory),
+        "versions": _versions(spec, learner),
     }
     out.write_summary(summary)
     return summary
+
+
+def _record(recorder, evaluator, body, result, row: dict, last: bool) -> None:
+    """Scalars every generation; the best individual's episode, re-simulated with poses, when wanted."""
+    recorder.generation(row)
+    g = row["generation"]
+    if result.targets is not None and recorder.wants(g, last):
+        best = int(np.argmax(result.fitness))
+        recorder.episode(g, body, evaluator.local_simulator().trajectory(body, result.targets[best]))
 
 
 def _learner_state(learner) -> dict | None:

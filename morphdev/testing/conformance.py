@@ -36,7 +36,11 @@ from .kinematics import joint_positions
 # Tolerances, in one place so that a backend author sees what is asserted.
 MASS_RTOL = 0.01  # total mass within 1 % of the description
 HEIGHT_TOL = 0.005  # standing body height within 5 mm of the geometry's prediction (m)
-RANGE_TOL = math.radians(2.0)  # a revolute joint may overshoot its limit by this (rad)
+# A revolute joint driven beyond its range may overshoot the limit by RANGE_TOL_PEAK at an
+# impact (soft limit constraints: MuJoCo ~2.5, pybullet ~1.6 deg here) and by RANGE_TOL_HELD
+# once it rests against the limit (the last 0.2 s of each half of the test).
+RANGE_TOL_PEAK = math.radians(3.0)
+RANGE_TOL_HELD = math.radians(0.5)
 STEP_ANGLE = math.radians(45.0)  # the step-response test's target
 STEP_FRACTION = 0.9  # ... of which must be reached
 STEP_TIME = 0.25  # ... within this time (s)
@@ -156,7 +160,8 @@ def check_prismatic_holds(name: str, config: dict | None = None, legs: int = 4) 
 
 def check_joint_ranges(name: str, config: dict | None = None, legs: int = 4) -> dict:
     """Targets beyond the range (1.5x the limit, first up then down, the robot's weight pushing
-    the lift joints) leave every revolute joint within its range (+ 2 degrees)."""
+    the lift joints) leave every revolute joint within its range: + 3 degrees at the impacts,
+    + 0.5 degrees once resting against the limit."""
     with _skips(name):
         _, body = legged_body(legs, 1.0)
         ep = _fine_episode(EpisodeConfig(), 1.0)
@@ -166,15 +171,22 @@ def check_joint_ranges(name: str, config: dict | None = None, legs: int = 4) -> 
         with _closing(make_simulator(name, config, ep)) as sim:
             traj = sim.trajectory(body, targets)
         q = joint_positions(body, traj)
-        over = {}
-        for j in body.controlled:
-            over[j.name] = float(max(np.max(q[j.name] - j.upper), np.max(j.lower - q[j.name]), 0.0))
-        worst = max(over, key=over.get)
         _fail(all(np.all(np.isfinite(v)) for v in q.values()), f"{name}: non-finite joint positions")
-        _fail(over[worst] <= RANGE_TOL,
-              f"{name}: joint {worst} leaves its range by {math.degrees(over[worst]):.2f} deg "
-              f"(tolerance {math.degrees(RANGE_TOL):.0f} deg)")
-    return {"max_overshoot_deg": math.degrees(over[worst])}
+        # Samples at rest against the limits: the last 0.2 s of each half (trajectory index
+        # t is after control step t; index 0 is the start pose).
+        rest = _steps(0.2, FINE_DT)
+        held = np.r_[half - rest + 1:half + 1, ep.control_steps - rest + 1:ep.control_steps + 1]
+        peak, still = {}, {}
+        for j in body.controlled:
+            out_of = np.maximum(np.maximum(q[j.name] - j.upper, j.lower - q[j.name]), 0.0)
+            peak[j.name], still[j.name] = float(np.max(out_of)), float(np.max(out_of[held]))
+        for label, over, tol in (("at an impact", peak, RANGE_TOL_PEAK), ("held against the limit", still, RANGE_TOL_HELD)):
+            worst = max(over, key=over.get)
+            _fail(over[worst] <= tol,
+                  f"{name}: joint {worst} leaves its range by {math.degrees(over[worst]):.2f} deg {label} "
+                  f"(tolerance {math.degrees(tol):.1f} deg)")
+    return {"peak_overshoot_deg": math.degrees(max(peak.values())),
+            "held_overshoot_deg": math.degrees(max(still.values()))}
 
 
 def _step_targets(body: Body, steps: int, joints: tuple[str, ...]) -> np.ndarray:

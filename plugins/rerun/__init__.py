@@ -1,1 +1,17 @@
-"""morphdev plugin: rerun (being written)."""
+"""Recordings with rerun: curves over generations, the best individual's episodes as boxes."""
+from __future__ import annotations
+
+from morphdev import hookimpl
+
+from .config import RerunConfig
+
+
+def _recorder(config, **kwargs):
+    from .recorder import RerunRecorder  # rerun-sdk is imported only when a run records
+
+    return RerunRecorder(config, **kwargs)
+
+
+@hookimpl
+def morphdev_register(registry):
+    registry.add("recorder", "rerun", _recorder, config=RerunConfig)
