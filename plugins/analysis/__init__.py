@@ -1,1 +1,15 @@
-"""morphdev plugin: analysis (being written)."""
+"""morphdev plugin: analysis. The paper's analyzer (``python -m morphdev.analyze <sweep dir>``).
+
+Importing this module is cheap: scipy and matplotlib load only when an analysis runs.
+"""
+from __future__ import annotations
+
+from morphdev import hookimpl
+
+from .analyzer import PaperAnalyzer
+from .config import PaperAnalyzerConfig
+
+
+@hookimpl
+def morphdev_register(registry):
+    registry.add("analyzer", "paper", PaperAnalyzer, config=PaperAnalyzerConfig)

@@ -1,0 +1,180 @@
+"""The paper's claims (spec/PAPER-PROTOCOL.md, "Results the paper reports") checked on this data.
+
+Every verdict is one of: ``holds`` (significant in the paper's direction, or the described
+pattern is there), ``fails`` (significant against it, or the pattern is not there),
+``not significant`` (the direction may match, p >= alpha), ``no data`` (the design lacks the
+morphology or setting). Directional tests are two-sided Mann-Whitney U; the direction is A12.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .stats import compare, spearman
+
+CLAIM_FIELDS = ["claim", "paper", "this data", "verdict"]
+
+
+def _fmt(x: float) -> str:
+    return "nan" if x != x else f"{x:.3g}"
+
+
+def directional(p: float, a12: float, alpha: float) -> str:
+    """holds / fails / not significant for 'the first sample beats the second'."""
+    if p != p:
+        return "no data"
+    if p < alpha:
+        return "holds" if a12 > 0.5 else "fails"
+    return "not significant"
+
+
+def _combine(verdicts: list[str]) -> str:
+    if not verdicts or "no data" in verdicts:
+        return "no data"
+    for v in ("fails", "not significant"):
+        if v in verdicts:
+            return v
+    return "holds"
+
+
+class Claims:
+    """Builds the claims table from the stats rows, the end-of-development rows and the finals."""
+
+    def __init__(self, stats: list[dict], finals: dict, end_rows: list[dict], reference: int, alpha: float,
+                 similar_pct: float):
+        self.stats = {(r["morph"], r["until"]): r for r in stats}
+        self.finals = finals  # (morph, until) -> np.array of final values (complete runs)
+        self.end = end_rows
+        self.reference, self.alpha, self.similar_pct = reference, alpha, similar_pct
+
+    def rows(self) -> list[dict]:
+        return [
+            self._beats("quadruped", 60, "p = 0.00238"),
+            self._beats("quadruped", 80, "p = 0.01988"),
+            self._others_not_better("quadruped", {60, 80}),
+            self._beats("hexapod", 20, "p = 0.01221"),
+            self._best_setting("hexapod", 100, "highest median at G = 100"),
+            self._not_differs("hexapod", [100], "hexapod: G = 100 not significant", "p > 0.05"),
+            self._not_differs("octopod", None, "octopod: no G differs from the reference", "p > 0.05 (the best, G = 100: p = 0.596)"),
+            self._best_setting("octopod", 100, "the best is G = 100"),
+            self._absolute_order(["quadruped", "hexapod", "octopod"]),
+            self._relative_similar(),
+            self._spread_grows(),
+        ]
+
+    def _row(self, morph: str, until: int) -> dict | None:
+        return self.stats.get((morph, until))
+
+    def _growth(self, morph: str) -> list[int]:
+        return sorted(u for m, u in self.stats if m == morph and u != self.reference)
+
+    def _beats(self, morph: str, until: int, paper: str) -> dict:
+        claim = f"{morph}: growth until G = {until} beats the reference"
+        row = self._row(morph, until)
+        if row is None or self._row(morph, self.reference) is None:
+            return {"claim": claim, "paper": paper, "this data": "not in this design", "verdict": "no data"}
+        found = (f"p = {_fmt(row['p'])} (Holm {_fmt(row['p_holm'])}), A12 = {_fmt(row['a12'])}, "
+                 f"median {_fmt(row['median'])} vs {_fmt(self._row(morph, self.reference)['median'])}")
+        return {"claim": claim, "paper": paper, "this data": found,
+                "verdict": directional(row["p"], row["a12"], self.alpha)}
+
+    def _others_not_better(self, morph: str, claimed: set[int]) -> dict:
+        claim = f"{morph}: other G worse or not significant"
+        others = [u for u in self._growth(morph) if u not in claimed]
+        if not others or self._row(morph, self.reference) is None:
+            return {"claim": claim, "paper": "p > 0.05", "this data": "not in this design", "verdict": "no data"}
+        parts, better = [], []
+        for u in others:
+            r = self._row(morph, u)
+            parts.append(f"G={u}: p = {_fmt(r['p'])}, A12 = {_fmt(r['a12'])}")
+            if directional(r["p"], r["a12"], self.alpha) == "holds":
+                better.append(u)
+        verdict = "fails" if better else "holds"
+        return {"claim": claim, "paper": "p > 0.05", "this data": "; ".join(parts), "verdict": verdict}
+
+    def _best_setting(self, morph: str, until: int, text: str) -> dict:
+        claim = f"{morph}: {text}"
+        growth = [u for u in self._growth(morph) if self._row(morph, u)["n"]]
+        if until not in growth:
+            return {"claim": claim, "paper": f"G = {until}", "this data": "not in this design", "verdict": "no data"}
+        best = max(growth, key=lambda u: self._row(morph, u)["median"])
+        found = f"highest median at G = {best} ({_fmt(self._row(morph, best)['median'])}) among G = {growth}"
+        return {"claim": claim, "paper": f"G = {until}", "this data": found,
+                "verdict": "holds" if best == until else "fails"}
+
+    def _not_differs(self, morph: str, settings: list[int] | None, claim: str, paper: str) -> dict:
+        settings = self._growth(morph) if settings is None else [u for u in settings if self._row(morph, u)]
+        if not settings or self._row(morph, self.reference) is None:
+            return {"claim": claim, "paper": paper, "this data": "not in this design", "verdict": "no data"}
+        ps = {u: self._row(morph, u)["p"] for u in settings}
+        found = "; ".join(f"G={u}: p = {_fmt(p)}" for u, p in ps.items())
+        if any(p != p for p in ps.values()):
+            verdict = "no data"
+        else:
+            verdict = "fails" if any(p < self.alpha for p in ps.values()) else "holds"
+        return {"claim": claim, "paper": paper, "this data": found, "verdict": verdict}
+
+    def _absolute_order(self, order: list[str]) -> dict:
+        claim = "absolute final fitness: " + " > ".join(order)
+        pooled = {m: np.concatenate([v for (mm, _), v in self.finals.items() if mm == m] or [np.array([])])
+                  for m in order}
+        present = [m for m in order if pooled[m].size]
+        if len(present) < 2:
+            return {"claim": claim, "paper": "Fig. 3, Fig. 4 left", "this data": "fewer than 2 morphologies",
+                    "verdict": "no data"}
+        parts, verdicts = [], []
+        for a, b in zip(present, present[1:]):
+            c = compare(pooled[a], pooled[b])
+            parts.append(f"{a} vs {b} (all settings pooled): medians {_fmt(np.median(pooled[a]))} vs "
+                         f"{_fmt(np.median(pooled[b]))}, p = {_fmt(c.p)}, A12 = {_fmt(c.a12)}")
+            verdicts.append(directional(c.p, c.a12, self.alpha))
+        return {"claim": claim, "paper": "Fig. 3, Fig. 4 left", "this data": "; ".join(parts),
+                "verdict": _combine(verdicts)}
+
+    def _relative_similar(self) -> dict:
+        claim = "relative fitness at the end of development: medians similar across morphologies"
+        paper = "max difference 9.5274 % (G = 80)"
+        by = {}
+        for r in self.end:
+            if not math.isnan(r["relative_pct"]):
+                by.setdefault(r["until"], {}).setdefault(r["morph"], []).append(r["relative_pct"])
+        diffs = {u: max(np.median(v) for v in ms.values()) - min(np.median(v) for v in ms.values())
+                 for u, ms in by.items() if len(ms) >= 2}
+        if not diffs:
+            return {"claim": claim, "paper": paper, "this data": "fewer than 2 morphologies", "verdict": "no data"}
+        worst = max(diffs, key=diffs.get)
+        found = (f"max difference of medians {diffs[worst]:.4g} % (G = {worst}); "
+                 f"threshold {self.similar_pct:g} %")
+        return {"claim": claim, "paper": paper, "this data": found,
+                "verdict": "holds" if diffs[worst] <= self.similar_pct else "fails"}
+
+    def _spread_grows(self) -> dict:
+        claim = "spread of fitness grows as growth gets slower, most for the quadruped"
+        paper = "Fig. 4 left"
+        by = {}
+        for r in self.end:
+            by.setdefault(r["morph"], {}).setdefault(r["until"], []).append(r["best_at_end"])
+        parts, verdicts, rise = [], [], {}
+        for morph, cells in by.items():
+            gs = sorted(cells)
+            if len(gs) < 2:
+                continue
+            iqr = [float(np.subtract(*np.percentile(cells[g], [75, 25]))) for g in gs]
+            rho, p = spearman(gs, iqr)
+            rise[morph] = iqr[-1] - iqr[0]
+            parts.append(f"{morph}: IQR " + ", ".join(f"G={g} {v:.3g}" for g, v in zip(gs, iqr))
+                         + f" (Spearman rho {_fmt(rho)}, p {_fmt(p)})")
+            if rho != rho:
+                verdicts.append("holds" if rise[morph] > 0 else "fails")
+            elif rho <= 0:
+                verdicts.append("fails")
+            else:
+                verdicts.append("holds" if p < self.alpha else "not significant")
+        if not verdicts:
+            return {"claim": claim, "paper": paper, "this data": "fewer than 2 growth settings", "verdict": "no data"}
+        verdict = _combine(verdicts)
+        if len(rise) >= 2 and "quadruped" in rise and max(rise, key=rise.get) != "quadruped":
+            verdict = "fails"
+            parts.append(f"largest rise: {max(rise, key=rise.get)}")
+        return {"claim": claim, "paper": paper, "this data": "; ".join(parts), "verdict": verdict}

@@ -1,0 +1,25 @@
+"""Settings of the paper's analyzer (``python -m morphdev.analyze ... --set key=value``)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from morphdev.config import ConfigError, bounded
+
+
+@dataclass
+class PaperAnalyzerConfig:
+    """What the paper's analysis compares and how it draws it."""
+
+    alpha: float = bounded(0.05, gt=0.0, lt=1.0, help="significance level of the two-sided Mann-Whitney U tests")
+    reference_until: int = bounded(0, ge=0, help="growth.until of the reference (0: no development)")
+    fitness: str = bounded("best", choices=["best", "best_ever"],
+                           help="history column compared: the generation's best (paper) or the best so far")
+    similar_pct: float = bounded(10.0, gt=0.0,
+                                 help="claim 'relative fitness similar across morphologies': max median difference, %")
+    formats: list = bounded(["png", "svg"], help="figure formats (matplotlib savefig extensions)")
+    dpi: int = bounded(120, ge=50, le=600, help="PNG resolution")
+
+    def check(self, prefix: str) -> None:
+        for fmt in self.formats:
+            if fmt not in ("png", "svg", "pdf"):
+                raise ConfigError(f"{prefix}.formats={list(self.formats)}: {fmt} not allowed; choose from png, svg, pdf")

@@ -1,0 +1,204 @@
+"""Find the runs of a sweep (or read them back from ``runs.csv``) and tell complete from not.
+
+A sweep directory is what Hydra's multirun writes: ``<sweep>/multirun.yaml`` plus one job
+directory per job (``<sweep>/<job num>/``) holding ``.hydra/`` and the run's files. A run is
+
+- ``complete``: ``summary.json`` exists and ``history.csv`` has ``generations`` rows;
+- ``incomplete``: some rows, but no summary or fewer rows than ``generations``;
+- ``missing``: a job of the sweep's design with no rows at all (no directory, crashed before
+  its first generation, still queued ...).
+
+Only complete runs enter the statistics; the others are listed in the report.
+"""
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from morphdev.config import ConfigError
+from morphdev.rundir import HISTORY_FIELDS
+
+# The paper's morphologies by leg count, for run directories written without Hydra's choices.
+_BY_LEGS = {4: "quadruped", 6: "hexapod", 8: "octopod"}
+RUN_FIELDS = ["morph", "until", "seed", "run", "status", "generations_expected"]
+
+
+@dataclass
+class Run:
+    """One run of the design and its history rows (floats)."""
+
+    morph: str
+    until: int
+    seed: int
+    run: str  # the job directory, relative to the sweep directory
+    status: str  # complete, incomplete or missing
+    generations_expected: int
+    rows: list[dict] = field(default_factory=list)
+
+    @property
+    def complete(self) -> bool:
+        return self.status == "complete"
+
+    def column(self, name: str) -> list[float]:
+        return [r[name] for r in self.rows]
+
+    def why(self) -> str:
+        """Why a run is not complete, in words."""
+        if self.status == "missing":
+            return "no history (job never ran or failed before its first generation)"
+        if self.status == "incomplete":
+            return f"{len(self.rows)} of {self.generations_expected} generations, no summary.json"
+        return ""
+
+
+def _yaml(path: Path):
+    with open(path) as fh:
+        return yaml.safe_load(fh)
+
+
+def _morph_name(choices: dict, config: dict) -> str:
+    name = (choices or {}).get("morph")
+    if name:
+        return str(name)
+    legs = (config.get("morph") or {}).get("legs")
+    return _BY_LEGS.get(legs, f"legged{legs}")
+
+
+def _until(config: dict) -> int:
+    growth = config.get("growth") or {}
+    if growth.get("name") == "none":
+        return 0
+    return int(growth.get("until", 0))
+
+
+def _read_history(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    with open(path, newline="") as fh:
+        return [{k: float(v) for k, v in row.items() if v not in (None, "")} for row in csv.DictReader(fh)]
+
+
+def load_run_dir(job: Path, sweep: Path) -> Run:
+    """One job directory (it holds ``.hydra/config.yaml``)."""
+    config = _yaml(job / ".hydra" / "config.yaml") or {}
+    hydra_file = job / ".hydra" / "hydra.yaml"
+    choices = {}
+    if hydra_file.exists():
+        choices = ((_yaml(hydra_file) or {}).get("hydra", {}).get("runtime", {}) or {}).get("choices", {}) or {}
+    rows = _read_history(job / "history.csv")
+    expected = int(config.get("generations", len(rows)))
+    if not rows:
+        status = "missing"
+    elif (job / "summary.json").exists() and len(rows) >= expected:
+        status = "complete"
+    else:
+        status = "incomplete"
+    return Run(_morph_name(choices, config), _until(config), int(config.get("seed", 0)),
+               str(job.relative_to(sweep)) if job != sweep else ".", status, expected, rows)
+
+
+def _expected_jobs(sweep: Path) -> list[tuple[str, dict]]:
+    """The design's jobs, as (job num, {morph, until, seed, generations}), from ``multirun.yaml``.
+
+    Hydra's BasicSweeper expands ``hydra.sweeper.params`` plus the command line's sweep
+    overrides in a fixed order, and job ``i`` runs in ``<sweep>/<i>``: expanding them the
+    same way tells which jobs of the design never wrote anything.
+    """
+    path = sweep / "multirun.yaml"
+    if not path.exists():
+        return []
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    cfg = _yaml(path) or {}
+    hydra = cfg.get("hydra", {})
+    params = hydra.get("sweeper", {}).get("params") or {}
+    if str(hydra.get("sweep", {}).get("subdir", "${hydra.job.num}")) != "${hydra.job.num}":
+        return []  # job directories named otherwise: cannot match jobs to directories
+    overrides = [f"{k}={v}" for k, v in params.items()] + list(hydra.get("overrides", {}).get("task") or [])
+    parsed = OverridesParser.create().parse_overrides(overrides)
+    jobs = []
+    for batch in BasicSweeper.split_arguments(parsed, None):
+        for job in batch:
+            jobs.append(job)
+    base_choice = hydra.get("runtime", {}).get("choices", {}).get("morph")
+    out = []
+    for num, job in enumerate(jobs):
+        values = dict(o.split("=", 1) for o in job if "=" in o)
+        values = {k.lstrip("+~"): v for k, v in values.items()}
+        growth = values.get("growth", (cfg.get("growth") or {}).get("name"))
+        until = 0 if growth == "none" else int(values.get("growth.until", (cfg.get("growth") or {}).get("until", 0)))
+        out.append((str(num), {
+            "morph": values.get("morph", base_choice or _morph_name({}, cfg)),
+            "until": until,
+            "seed": int(values.get("seed", cfg.get("seed", 0))),
+            "generations": int(values.get("generations", cfg.get("generations", 0))),
+        }))
+    return out
+
+
+def find_runs(sweep: Path) -> list[Run]:
+    """Every run below ``sweep`` (a sweep directory, a run directory, or a folder of sweeps)."""
+    sweep = Path(sweep)
+    if not sweep.exists():
+        raise ConfigError(f"{sweep}: no such file or directory")
+    if sweep.is_file():
+        return read_runs_csv(sweep)
+    jobs = sorted({p.parent.parent for p in sweep.rglob(".hydra/config.yaml")}, key=_natural)
+    runs = [load_run_dir(job, sweep) for job in jobs]
+    seen = {r.run for r in runs}
+    for sweep_dir in sorted({p.parent for p in sweep.rglob("multirun.yaml")}):
+        for num, job in _expected_jobs(sweep_dir):
+            rel = str((sweep_dir / num).relative_to(sweep))
+            if rel not in seen:
+                runs.append(Run(job["morph"], job["until"], job["seed"], rel, "missing", job["generations"]))
+    if not runs:
+        raise ConfigError(f"{sweep}: holds no morphdev runs (no */.hydra/config.yaml below it, no runs.csv given)")
+    return runs
+
+
+def _natural(path: Path) -> list:
+    return [int(p) if p.isdigit() else p for p in path.parts]
+
+
+def write_runs_csv(runs: list[Run], path: Path) -> None:
+    """Every run's history rows beside its morph/until/seed; a run without rows gets one empty row."""
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS + HISTORY_FIELDS)
+        writer.writeheader()
+        for run in runs:
+            head = {"morph": run.morph, "until": run.until, "seed": run.seed, "run": run.run,
+                    "status": run.status, "generations_expected": run.generations_expected}
+            for row in run.rows or [{}]:
+                writer.writerow({**head, **{k: _fmt(row.get(k)) for k in HISTORY_FIELDS}})
+
+
+def _fmt(value):
+    if value is None:
+        return ""
+    if float(value).is_integer() and abs(value) < 2**53:
+        return int(value)
+    return repr(float(value))
+
+
+def read_runs_csv(path: Path) -> list[Run]:
+    """The runs written by :func:`write_runs_csv` (the committed form of a study)."""
+    runs: dict[str, Run] = {}
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        if not reader.fieldnames or not set(RUN_FIELDS) <= set(reader.fieldnames):
+            raise ConfigError(f"{path}: not a runs.csv (needs columns {', '.join(RUN_FIELDS)})")
+        for row in reader:
+            run = runs.get(row["run"])
+            if run is None:
+                run = runs[row["run"]] = Run(row["morph"], int(row["until"]), int(row["seed"]), row["run"],
+                                             row["status"], int(row["generations_expected"]))
+            values = {k: float(row[k]) for k in HISTORY_FIELDS if row.get(k) not in (None, "")}
+            if values:
+                run.rows.append(values)
+    if not runs:
+        raise ConfigError(f"{path}: holds no runs")
+    return list(runs.values())
