@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -144,3 +145,36 @@ def test_every_backend_compiles_the_spider_and_it_stands(spider_module, backend)
             assert not result.unstable.any() and np.all(np.isfinite(result.front_end))
     finally:
         sim.close()
+
+
+# --- plugin tracing and the allow-list (morphdev/registry.py) --------------------------------
+
+def test_trace_names_loaded_plugins_and_hook_calls(spider_path, tmp_path):
+    env = {**with_plugin(spider_path), "MORPHDEV_TRACE_PLUGINS": "1"}
+    r = run_cli("morph=spider", "generations=1", "learner.population=4", f"hydra.run.dir={tmp_path / 'run'}",
+                cwd=tmp_path, env=env, timeout=240)
+    assert r.returncode == 0, r.stderr[-3000:]
+    err = r.stderr.splitlines()
+    assert "[morphdev plugins] loaded spider from morphdev-spider (morphdev_spider)" in err
+    assert "[morphdev plugins] loaded legged from morphdev (morphdev_plugins.legged)" in err
+    assert "[morphdev plugins] spider: morphdev_register ran" in err
+    assert "[morphdev hooks]   morphdev_config_dirs [hook]" in err
+    assert any(line.startswith("[morphdev hooks]   finish morphdev_config_dirs --> ") and "morphdev_spider" in line
+               for line in err)
+    assert "[morphdev hooks]   morphdev_generation_end [hook]" in err
+    # Without the variable: silence.
+    r = run_cli(cwd=tmp_path, env=with_plugin(spider_path), module="morphdev.plugins")
+    assert "[morphdev" not in r.stderr
+
+
+def test_allow_list_loads_only_the_named_plugins(spider_path, tmp_path):
+    env = {**with_plugin(spider_path), "MORPHDEV_PLUGINS": "spider,growth", "MORPHDEV_TRACE_PLUGINS": "1"}
+    r = run_cli(cwd=tmp_path, env=env, module="morphdev.plugins")
+    assert r.returncode == 0, r.stderr
+    plugins = {line.split()[2] for line in r.stdout.splitlines()[1:]}
+    assert plugins == {"spider", "growth"}
+    assert "[morphdev plugins] skipped mujoco (not in MORPHDEV_PLUGINS)" in r.stderr.splitlines()
+    # A run that needs an excluded plugin fails with the one-line error naming what is known.
+    r = run_cli("morph=spider", cwd=tmp_path, env={**with_plugin(spider_path), "MORPHDEV_PLUGINS": "spider,growth"})
+    assert r.returncode == 2
+    assert re.fullmatch(r"morphdev: error: \w+\.name=\w+: unknown \w+; known: none", r.stderr.strip()), r.stderr
