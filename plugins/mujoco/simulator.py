@@ -118,6 +118,9 @@ class MujocoSimulator(Simulator):
         """Episodes for targets [P, control_steps, controls] on ``threads`` native threads."""
         targets = self._check_targets(targets)
         threads = max(1, int(threads))
+        if len(targets) == 0:
+            empty = np.empty((0, 3))
+            return BatchResult(front_start=empty, front_end=empty.copy(), unstable=np.empty(0, dtype=bool))
         path = self.config.batch_path
         if path == "rollout":
             qpos_end, ok = self._run_rollout(body, targets, threads)
@@ -156,7 +159,9 @@ class MujocoSimulator(Simulator):
         time = state[:, :, 0]
         qpos = state[:, :, 1 : 1 + m.nq]
         ok = np.all(np.diff(time, axis=1) > 0, axis=1) & (time[:, 0] > 0)
-        ok &= np.all(qpos[:, :, c.root_qpos + 2] < self.config.max_height, axis=1)
+        # The height is checked after each control step, as the other paths do.
+        sub = self.episode.substeps
+        ok &= np.all(qpos[:, sub - 1 :: sub, c.root_qpos + 2] < self.config.max_height, axis=1)
         return qpos[:, -1].copy(), ok
 
     def _pool(self, threads: int) -> mujoco.rollout.Rollout:
