@@ -1,0 +1,112 @@
+"""Resume after kill -9 or Ctrl-C gives the files of an uninterrupted run; refusals are clear."""
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import run_cli
+
+GENS = 8
+
+
+def history(run):
+    lines = (run / "history.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    wall = header.index("wall_s")  # a timing: the one column that differs between runs
+    return [[v for i, v in enumerate(line.split(",")) if i != wall] for line in lines]
+
+
+def start(args, cwd):
+    env = {**os.environ}
+    env.pop("HYDRA_FULL_ERROR", None)
+    return subprocess.Popen([sys.executable, "-m", "morphdev", *args], cwd=cwd, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for_generation(proc, k):
+    """Read progress lines until generation k is reported."""
+    for line in proc.stdout:
+        if line.startswith(f"gen {k}/") or line.startswith(f"gen  {k}/"):
+            return
+    raise AssertionError(f"run ended before generation {k}: {proc.stderr.read()[-2000:]}")
+
+
+@pytest.mark.parametrize("learner", ["neat", "cmaes"])
+def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
+    args = [f"learner={learner}", f"generations={GENS}", "learner.population=6", "growth.until=5", "seed=11", "record=false"]
+    straight = tmp_path / "straight"
+    assert run_cli(*args, f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
+    crashed = tmp_path / "crashed"
+    k = random.Random(f"{learner}-kill").randint(1, GENS - 3)
+    proc = start([*args, f"hydra.run.dir={crashed}"], tmp_path)
+    wait_for_generation(proc, k)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert not (crashed / "summary.json").exists()
+    out = run_cli(*args, f"hydra.run.dir={crashed}", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "resuming" in out.stdout
+    assert history(crashed) == history(straight)
+    assert (crashed / "best.json").read_text() == (straight / "best.json").read_text()
+
+
+def test_ctrl_c_stops_after_a_clean_checkpoint_and_resume_finishes(tmp_path):
+    args = [f"generations={GENS}", "learner.population=6", "seed=5", "record=false"]
+    straight = tmp_path / "straight"
+    assert run_cli(*args, f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
+    run = tmp_path / "run"
+    proc = start([*args, f"hydra.run.dir={run}"], tmp_path)
+    wait_for_generation(proc, 2)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "resume" in err and "Traceback" not in err
+    saved = json.loads((run / "checkpoint.json").read_text())
+    assert saved["generation"] >= 2
+    out = run_cli(f"resume={run}", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert history(run) == history(straight)
+
+
+def test_finished_run_is_a_no_op_and_another_config_is_refused(tmp_path):
+    run = tmp_path / "run"
+    args = ["generations=2", "learner.population=4", "record=false", f"hydra.run.dir={run}"]
+    assert run_cli(*args, cwd=tmp_path).returncode == 0
+    before = (run / "history.csv").read_text()
+    again = run_cli(*args, cwd=tmp_path)
+    assert again.returncode == 0 and "already finished" in again.stdout
+    assert (run / "history.csv").read_text() == before
+    other = run_cli(*args, "seed=9", cwd=tmp_path)
+    assert other.returncode == 2
+    line = other.stderr.strip().splitlines()
+    assert len(line) == 1 and "another config" in line[0]
+    assert (run / "history.csv").read_text() == before
+
+
+def test_corrupted_checkpoint_is_refused_in_one_line(tmp_path):
+    run = tmp_path / "run"
+    args = ["generations=3", "learner.population=4", "record=false", f"hydra.run.dir={run}"]
+    assert run_cli(*args, cwd=tmp_path).returncode == 0
+    (run / "summary.json").unlink()
+    (run / "checkpoint.json").write_text('{"format": 1, "generation": ')
+    out = run_cli(*args, cwd=tmp_path)
+    assert out.returncode == 2
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and "corrupted" in lines[0] and "Traceback" not in out.stderr
+
+
+def test_blown_up_episodes_get_the_worst_fitness_and_are_counted(tmp_path):
+    # A travel limit below any motion marks every episode as blown up, through the real engine.
+    run = tmp_path / "run"
+    out = run_cli("generations=2", "learner.population=5", "record=false", "episode.max_travel=1e-9",
+                  f"hydra.run.dir={run}", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    rows = [line.split(",") for line in (run / "history.csv").read_text().splitlines()]
+    header, rows = rows[0], rows[1:]
+    for row in rows:
+        assert int(row[header.index("unstable")]) == 5
+        assert float(row[header.index("best")]) == -10.0
