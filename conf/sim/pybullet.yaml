@@ -9,7 +9,7 @@ prismatic_time_constant: 0.02    # s (positionGain 0.25): growth joints hold to 
 velocity_gain: 1.0               # velocityGain: the servo also aims at zero velocity
 # Contacts: robot-vs-ground only; pybullet multiplies the two frictions (ground x body).
 ground_friction: 1.0
-solver_iterations: 50            # pybullet's default
+solver_iterations: 20            # pybullet: 50; 20 is ~2.8x faster, stance/gait within 0.1 mm
 solver_residual_threshold: 1.0e-7  # pybullet's default; 1e-5 is ~1.7x faster, less converged
 gravity: 9.81
 max_speed: 100.0                 # root faster than this (m/s): the physics blew up

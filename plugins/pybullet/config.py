@@ -28,7 +28,9 @@ class PybulletConfig:
     ground_friction: float = bounded(
         1.0, ge=0.0, help="ground lateral friction; pybullet multiplies it with the robot's"
     )
-    solver_iterations: int = bounded(50, ge=1, help="numSolverIterations (pybullet's default 50)")
+    solver_iterations: int = bounded(
+        20, ge=1, help="numSolverIterations; pybullet defaults to 50, 20 is ~2.8x faster with the same stance"
+    )
     solver_residual_threshold: float = bounded(
         1e-7, gt=0.0, help="solverResidualThreshold: the solver stops early below it (pybullet's default)"
     )
