@@ -1,0 +1,173 @@
+"""``learner=cmaes``: CMA-ES (pycma) over the parameters of a torch policy.
+
+The search runs in numpy (pycma); a generation's candidates are a [P, D] parameter matrix
+whose control sequences come from one batched torch call (:class:`~.policy.PolicyBatch`).
+torch and pycma are imported when a learner is built, not when the plugin registers.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from morphdev.learner import Candidates, Learner
+
+STATE_FORMAT = "morphdev.cmaes/1"
+# pycma minimizes -fitness; a non-finite fitness (never produced by the core) ranks last.
+_WORST = 1e300
+
+
+def _libraries():
+    try:
+        import cma
+        import torch
+    except ImportError as err:  # pragma: no cover - depends on the installation
+        raise ImportError(f"learner=cmaes needs torch and cma: pip install 'morphdev[cmaes]' ({err})") from err
+    return cma, torch
+
+
+class PolicyCandidates(Candidates):
+    """A generation of torch policies: outputs [P, K, A] from one batched forward."""
+
+    open_loop = True
+
+    def __init__(self, batch):
+        self.batch = batch
+
+    @property
+    def size(self) -> int:
+        return self.batch.size
+
+    def outputs(self, inputs: np.ndarray) -> np.ndarray:
+        return self.batch.forward(inputs)
+
+
+class CmaesLearner(Learner):
+    """CMA-ES on a torch MLP (see :class:`~.config.CmaesConfig` for the keys).
+
+    Seeds: pycma draws its samples from its own ``numpy.random.RandomState(seed)`` (pycma's
+    ``randn`` option, so numpy's global generator is neither used nor reseeded) and the
+    start mean is torch's default initialisation under ``torch.manual_seed(seed)`` inside
+    ``torch.random.fork_rng`` (torch's global generator is left as it was).
+    """
+
+    def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
+        super().__init__(config, n_inputs, n_outputs, seed)
+        _libraries()
+        from .policy import architecture
+
+        self.arch = architecture(config, n_inputs, n_outputs)
+        self.learner_seed = int(config.seed if config.seed is not None else seed)
+        self.es, self.rng = self._new_strategy()
+        self.generation = 0
+        self._asked: np.ndarray | None = None
+        self._best_fitness: float | None = None
+        self._best_params: np.ndarray | None = None
+
+    def _new_strategy(self):
+        cma, _ = _libraries()
+        from .policy import initial_vector
+
+        x0 = initial_vector(self.arch, self.learner_seed, self.config.init)
+        rng = np.random.RandomState(self.learner_seed % 2**32)
+        opts = {
+            "popsize": int(self.config.population),
+            "randn": rng.randn,
+            "seed": math.nan,  # no reseeding of numpy's global generator (randn is our own)
+            "CMA_diagonal": bool(self.config.diagonal),
+            "verbose": -9,
+            "verb_log": 0,
+            "verb_disp": 0,
+        }
+        return cma.CMAEvolutionStrategy(x0, float(self.config.sigma), opts), rng
+
+    @property
+    def dimension(self) -> int:
+        """Length of the parameter vector CMA-ES searches."""
+        return int(self.es.N)
+
+    def ask(self) -> PolicyCandidates:
+        from .policy import PolicyBatch
+
+        if self._asked is None:
+            self._asked = np.array(self.es.ask(), dtype=float)
+        return PolicyCandidates(PolicyBatch(self.arch, self._asked, self.config.device, self.config.dtype))
+
+    def tell(self, fitness: np.ndarray) -> None:
+        if self._asked is None:
+            raise RuntimeError("tell() before ask()")
+        fit = np.asarray(fitness, dtype=float).reshape(-1)
+        if fit.shape[0] != self._asked.shape[0]:
+            raise ValueError(f"{fit.shape[0]} fitness values for {self._asked.shape[0]} candidates")
+        cost = np.where(np.isfinite(fit), -fit, _WORST)
+        self.es.tell(list(self._asked), cost.tolist())
+        i = int(np.argmax(np.where(np.isfinite(fit), fit, -np.inf)))
+        if np.isfinite(fit[i]) and (self._best_fitness is None or fit[i] > self._best_fitness):
+            self._best_fitness = float(fit[i])
+            self._best_params = self._asked[i].copy()
+        self._asked = None
+        self.generation += 1
+
+    def best(self) -> dict:
+        params = self._best_params if self._best_params is not None else np.asarray(self.es.mean, dtype=float)
+        return {
+            "learner": "cmaes",
+            "fitness": self._best_fitness,
+            "params": params.tolist(),
+            "architecture": dict(self.arch),
+        }
+
+    @classmethod
+    def controller_from(cls, data: dict) -> PolicyCandidates:
+        _libraries()
+        from .policy import PolicyBatch
+
+        return PolicyCandidates(PolicyBatch(data["architecture"], np.asarray([data["params"]], dtype=float)))
+
+    def state(self) -> dict:
+        cma, _ = _libraries()
+        from .cmastate import encode
+
+        name, keys, pos, has_gauss, cached = self.rng.get_state()
+        return {
+            "format": STATE_FORMAT,
+            "cma_version": cma.__version__,
+            "seed": self.learner_seed,
+            "dimension": self.dimension,
+            "generation": self.generation,
+            "es": encode(self.es),
+            "rng": {"name": name, "keys": keys.tolist(), "pos": int(pos), "has_gauss": int(has_gauss),
+                    "cached_gaussian": float(cached)},
+            "asked": None if self._asked is None else self._asked.tolist(),
+            "best_fitness": self._best_fitness,
+            "best_params": None if self._best_params is None else self._best_params.tolist(),
+        }
+
+    def load_state(self, state: dict) -> None:
+        cma, _ = _libraries()
+        from .cmastate import restore
+
+        if state.get("format") != STATE_FORMAT:
+            raise ValueError(f"not a CMA-ES learner state (format {state.get('format')!r}, expected {STATE_FORMAT})")
+        if state["dimension"] != self.dimension or state["seed"] != self.learner_seed:
+            raise ValueError(
+                f"CMA-ES state of dimension {state['dimension']} / seed {state['seed']} does not fit this "
+                f"learner (dimension {self.dimension}, seed {self.learner_seed})"
+            )
+        if state["cma_version"] != cma.__version__:
+            raise ValueError(f"CMA-ES state written by cma {state['cma_version']}; this is cma {cma.__version__}")
+        self.es, self.rng = self._new_strategy()
+        restore(self.es, state["es"])
+        r = state["rng"]
+        self.rng.set_state((r["name"], np.asarray(r["keys"], dtype=np.uint32), r["pos"], r["has_gauss"],
+                            r["cached_gaussian"]))
+        self.generation = int(state["generation"])
+        self._asked = None if state["asked"] is None else np.asarray(state["asked"], dtype=float)
+        self._best_fitness = state["best_fitness"]
+        self._best_params = None if state["best_params"] is None else np.asarray(state["best_params"], dtype=float)
+
+    @staticmethod
+    def library_version() -> str:
+        cma, torch = _libraries()
+        return f"cma {cma.__version__}, torch {torch.__version__}"
