@@ -21,7 +21,9 @@ from morphdev.config import ConfigError  # noqa: E402
 from morphdev.episode import EpisodeConfig, open_loop_inputs  # noqa: E402
 from morphdev.registry import get_registry  # noqa: E402
 from morphdev_plugins.neat import NeatConfig, NeatLearner  # noqa: E402
-from morphdev_plugins.neat.network import usigmoid_activation  # noqa: E402
+from morphdev_plugins.neat.network import NeatCandidates, compile_genome, usigmoid_activation  # noqa: E402
+from morphdev_plugins.neat.state import genome_from_data, genome_to_data  # noqa: E402
+from neat.graphs import creates_cycle  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 INPUTS = open_loop_inputs(EpisodeConfig())  # [30, 2]: 2 sin(k), 1
@@ -123,20 +125,53 @@ def test_usigmoid_is_the_unsigned_sigmoid_and_neat_sigmoid_is_steeper():
 def test_batched_outputs_equal_neat_recurrent_network(evolved):
     genomes = list(evolved.population.values())
     hidden = sum(len(g.nodes) > 16 for g in genomes)
+    cyclic = sum(any(creates_cycle([e for e in links if e != k], k) for k in links)
+                 for links in ([k for k, c in g.connections.items() if c.enabled] for g in genomes))
     cands = evolved.ask()
-    assert cands.recurrent and hidden > 0, "the evolved population should exercise hidden and recurrent nodes"
+    assert hidden > 0 and cyclic > 0, "the evolved population should exercise hidden nodes and cycles"
     out = cands.outputs(INPUTS)
     assert out.shape == (len(genomes), 30, 16)
     for p, genome in enumerate(genomes):
         np.testing.assert_allclose(out[p], neat_outputs(evolved, genome, INPUTS), rtol=0, atol=1e-12)
 
 
+def test_edge_cases_follow_neat(evolved):
+    """Links neat-python treats specially: disabled, self-loops, output as a source, dead ends."""
+    from neat.genes import DefaultConnectionGene
+
+    gc = evolved.neat_config.genome_config
+    genome = genome_from_data(genome_to_data(next(iter(evolved.population.values()))), gc)
+    h = max(genome.nodes) + 1
+    genome.nodes[h] = genome.create_node(gc, h)  # hidden node with no inputs: holds 0
+    g2 = h + 1
+    genome.nodes[g2] = genome.create_node(gc, g2)  # hidden node feeding nothing required
+
+    def link(i, o, w, enabled=True):
+        c = DefaultConnectionGene((i, o), innovation=10_000 + len(genome.connections))
+        c.weight, c.enabled = w, enabled
+        genome.connections[(i, o)] = c
+
+    for key, c in genome.connections.items():
+        if key[1] == 0:
+            c.enabled = False  # output 0 has no enabled input: neat-python outputs 0.0
+    link(h, 1, 2.0)
+    link(-1, 2, 0.7)
+    link(2, 2, -1.5)  # self-loop on an output
+    link(3, 4, 0.9)  # output as a source
+    link(-2, g2, 1.1)
+    link(g2, g2, 0.3)
+    link(5, 6, 3.0, enabled=False)
+    nets = [compile_genome(genome_to_data(genome), gc.input_keys, gc.output_keys)]
+    for n_act in (1, 2, 4):
+        out = NeatCandidates(nets, 2, 16, n_act).outputs(INPUTS)[0]
+        ref = neat_outputs(evolved, genome, INPUTS, n_act)
+        np.testing.assert_allclose(out, ref, rtol=0, atol=1e-12)
+    assert np.all(out[:, 0] == 0.0)
+
+
 def test_more_activations_follow_neat_too(evolved):
     cfg = dataclasses.replace(evolved.config, activations=3)
     genomes = list(evolved.population.values())[:8]
-    from morphdev_plugins.neat.network import NeatCandidates, compile_genome
-    from morphdev_plugins.neat.state import genome_to_data
-
     gc = evolved.neat_config.genome_config
     nets = [compile_genome(genome_to_data(g), gc.input_keys, gc.output_keys) for g in genomes]
     out = NeatCandidates(nets, 2, 16, cfg.activations).outputs(INPUTS)
@@ -266,3 +301,11 @@ def test_short_mujoco_run_replays_its_best():
     best = json.loads(json.dumps(learner.best()))
     assert evaluate(NeatLearner.controller_from(best))[0] == pytest.approx(best["fitness"], abs=1e-9)
     sim.close()
+
+
+def test_importing_the_plugin_does_not_import_neat_python():
+    import subprocess
+    import sys
+
+    code = "import sys, morphdev_plugins.neat; assert 'neat' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
