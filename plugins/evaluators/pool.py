@@ -1,0 +1,264 @@
+"""``evaluator=pool``: persistent worker processes, each owning one simulator.
+
+Why not ``multiprocessing.Pool`` or ``ProcessPoolExecutor``: a killed worker hangs the
+first and breaks the whole second, and neither lets a worker keep one slice and its engine
+state. Here each worker is a ``spawn``/``forkserver`` process (never ``fork``: engines keep
+threads and GL/solver state that a fork copies half-way) with its own pipe. Workers start
+once, on the first generation, and rebuild their simulator from the
+:class:`~morphdev.evaluator.SimulatorSpec` (a name and plain dicts) through the registry;
+they keep the compiled-model cache across generations. Per generation, worker ``i`` gets
+the contiguous slice ``i`` of the population's targets and the body (a frozen dataclass of
+tuples and floats); only numbers come back.
+
+Faults: every wait is bounded (``timeout``, ``start_timeout``). A worker that dies or
+times out is reaped, restarted and given its slice again, ``retries`` times; then the pool
+shuts down and :class:`~.slices.WorkerFailed` names the worker, its pid, the engine and the
+slice. ``close()`` stops and joins every worker, so no zombie is left.
+"""
+from __future__ import annotations
+
+import dataclasses
+import pickle
+import signal
+import time
+import weakref
+from dataclasses import dataclass
+from multiprocessing import get_context
+from multiprocessing.connection import Connection, wait
+from typing import Any
+
+import numpy as np
+
+from morphdev.body import Body
+from morphdev.evaluator import Evaluator, SimulatorSpec
+from morphdev.simulator import BatchResult
+
+from .config import PoolConfig, resolve_workers
+from .slices import WorkerFailed, arrays_to_result, contiguous_slices
+from .worker import serve
+
+
+@dataclass
+class _Worker:
+    index: int
+    process: Any  # a multiprocessing Process of the chosen context
+    conn: Connection
+    pid: int
+
+
+class _Died(Exception):
+    """A worker process ended (or hung) where it should have answered; retry it."""
+
+
+def _exit_text(process) -> str:
+    process.join(timeout=2.0)
+    code = process.exitcode
+    if code is None:
+        return "did not exit"
+    if code < 0:
+        try:
+            return f"was killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"was killed by signal {-code}"
+    return f"exited with code {code}"
+
+
+def _stop(workers: list[_Worker | None], grace: float = 5.0) -> None:
+    """Stop, then terminate, then kill and always join (reap) every worker."""
+    for w in workers:
+        if w is not None:
+            try:
+                w.conn.send(("stop",))
+            except (OSError, ValueError):
+                pass
+    deadline = time.monotonic() + grace
+    for w in workers:
+        if w is None:
+            continue
+        w.process.join(timeout=max(0.0, deadline - time.monotonic()))
+        for action in (w.process.terminate, w.process.kill):
+            if w.process.exitcode is not None:
+                break
+            action()
+            w.process.join(timeout=2.0)
+        w.conn.close()
+    workers[:] = [None] * len(workers)
+
+
+class PoolEvaluator(Evaluator):
+    """A process pool for every engine; see the module docstring."""
+
+    def __init__(self, config: PoolConfig, spec: SimulatorSpec):
+        super().__init__(config, spec)
+        self.workers = resolve_workers(config.workers)
+        self._ctx = get_context(config.start_method)
+        self._spec = dataclasses.asdict(spec)
+        self._pool: list[_Worker | None] = [None] * self.workers
+        # Workers never outlive the evaluator, even if close() is forgotten.
+        self._finalizer = weakref.finalize(self, _stop, self._pool)
+
+    # -- workers ---------------------------------------------------------------------
+    def worker_pids(self) -> list[int | None]:
+        """The pid of each worker (None: not started); for diagnostics and fault tests."""
+        return [w.pid if w is not None else None for w in self._pool]
+
+    def _label(self, i: int, pid: int | None = None) -> str:
+        pid = pid if pid is not None else (self._pool[i].pid if self._pool[i] else None)
+        return f"evaluator=pool: worker {i} (pid {pid}, sim={self.spec.name})"
+
+    def _launch(self, i: int) -> tuple[Any, Connection]:
+        main_end, worker_end = self._ctx.Pipe(duplex=True)
+        process = self._ctx.Process(
+            target=serve, args=(worker_end, self._spec), name=f"morphdev-pool-{i}", daemon=True
+        )
+        process.start()
+        worker_end.close()  # the worker holds the only other end: its death gives EOF here
+        return process, main_end
+
+    def _start(self, indices: list[int]) -> None:
+        """Start workers ``indices`` together and wait (bounded) until each has its simulator."""
+        started = {i: self._launch(i) for i in indices}
+        deadline = time.monotonic() + self.config.start_timeout
+        waiting = dict(started)
+        while waiting:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                for process, conn in waiting.values():
+                    process.kill()
+                i = next(iter(waiting))
+                self._drop(started)
+                raise _Died(f"did not start within {self.config.start_timeout:g} s", i)
+            objects = {}
+            for i, (process, conn) in waiting.items():
+                objects[conn] = i
+                objects[process.sentinel] = i
+            for obj in wait(list(objects), timeout=left):
+                i = objects[obj]
+                if i not in waiting:
+                    continue
+                process, conn = waiting[i]
+                try:
+                    msg = conn.recv()
+                except (EOFError, OSError):
+                    text = _exit_text(process)
+                    self._drop(started)
+                    raise _Died(f"{text} while starting", i) from None
+                if msg[0] == "error":  # building the simulator raised: retrying cannot help
+                    self._drop(started)
+                    self._shutdown()
+                    raise WorkerFailed(f"{self._label(i, process.pid)} could not build its simulator:\n{msg[1]}")
+                self._pool[i] = _Worker(i, process, conn, msg[1])
+                del waiting[i]
+
+    def _drop(self, started: dict) -> None:
+        for i, (process, conn) in started.items():
+            if self._pool[i] is None or self._pool[i].process is not process:
+                process.kill()
+                process.join(timeout=2.0)
+                conn.close()
+
+    def _ensure_started(self) -> None:
+        missing = [i for i, w in enumerate(self._pool) if w is None]
+        if missing:
+            try:
+                self._start(missing)
+            except _Died as err:
+                self._shutdown()
+                reason, i = err.args
+                raise WorkerFailed(f"{self._label(i)} {reason}") from None
+
+    def _kill(self, i: int) -> None:
+        w = self._pool[i]
+        if w is not None:
+            w.process.kill()
+            w.process.join(timeout=2.0)
+            w.conn.close()
+            self._pool[i] = None
+
+    def _shutdown(self) -> None:
+        _stop(self._pool)
+
+    # -- one generation ---------------------------------------------------------------
+    def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
+        """Slice ``i`` of ``targets`` to worker ``i``; retry a dead worker's slice."""
+        targets = np.ascontiguousarray(targets, dtype=np.float64)
+        slices = contiguous_slices(len(targets), self.workers)
+        self._ensure_started()
+        results: list = [None] * len(slices)
+        failures = [0] * len(slices)
+        deadline = {}
+        try:
+            for i, (a, b) in enumerate(slices):
+                self._send(i, body, targets[a:b])
+                deadline[i] = time.monotonic() + self.config.timeout
+            pending = set(range(len(slices)))
+            while pending:
+                objects = {}
+                for i in pending:
+                    objects[self._pool[i].conn] = i
+                    objects[self._pool[i].process.sentinel] = i
+                left = min(deadline[i] for i in pending) - time.monotonic()
+                handled = set()
+                for obj in wait(list(objects), timeout=max(0.0, left)):
+                    i = objects[obj]
+                    if i in handled:
+                        continue
+                    handled.add(i)
+                    try:
+                        results[i] = self._receive(i)
+                        pending.discard(i)
+                    except _Died as err:
+                        self._retry(i, str(err), failures, slices, body, targets, deadline)
+                now = time.monotonic()
+                for i in sorted(pending - handled):
+                    if now > deadline[i]:
+                        self._kill(i)
+                        why = f"took longer than timeout={self.config.timeout:g} s"
+                        self._retry(i, why, failures, slices, body, targets, deadline)
+        except BaseException:
+            # Replies still on their way would be read as the next generation's: start over.
+            self._shutdown()
+            raise
+        return arrays_to_result(results)
+
+    def _send(self, i: int, body: Body, part: np.ndarray) -> None:
+        try:
+            self._pool[i].conn.send(("run", body, part))
+        except (OSError, ValueError):
+            pass  # a dead worker: its sentinel or EOF reports it in the wait loop
+
+    def _receive(self, i: int):
+        w = self._pool[i]
+        try:
+            msg = w.conn.recv()
+        except (EOFError, OSError, pickle.UnpicklingError):
+            raise _Died(_exit_text(w.process)) from None
+        if msg[0] == "ok":
+            return msg[1]
+        raise RuntimeError(f"{self._label(i)} raised while simulating:\n{msg[1]}")
+
+    def _retry(self, i, why, failures, slices, body, targets, deadline) -> None:
+        """Restart worker ``i`` and resend its slice, or raise WorkerFailed."""
+        a, b = slices[i]
+        pid = self._pool[i].pid if self._pool[i] is not None else None
+        while True:
+            failures[i] += 1
+            if failures[i] > self.config.retries:
+                raise WorkerFailed(
+                    f"{self._label(i, pid)} {why} while running episodes {a}..{b - 1}; it was "
+                    f"restarted {self.config.retries} time(s) for this slice; giving up")
+            self._kill(i)
+            try:
+                self._start([i])
+            except _Died as err:
+                why = err.args[0]
+                continue
+            pid = self._pool[i].pid
+            self._send(i, body, targets[a:b])
+            deadline[i] = time.monotonic() + self.config.timeout
+            return
+
+    def close(self) -> None:
+        """Stop and join every worker (and the closed-loop simulator, if one was built)."""
+        self._shutdown()
+        super().close()

@@ -1,0 +1,39 @@
+"""What the parallel evaluators share: contiguous slices, plain-data results, the failure."""
+from __future__ import annotations
+
+import numpy as np
+
+from morphdev.simulator import BatchResult
+
+
+class WorkerFailed(RuntimeError):
+    """A worker (process or actor) died or timed out more often than the retries allow."""
+
+
+def contiguous_slices(population: int, workers: int) -> list[tuple[int, int]]:
+    """``workers`` contiguous (start, stop) slices covering ``range(population)``, none empty.
+
+    Sizes differ by at most one (``np.array_split``'s rule), so a generation's wall time is
+    the slowest slice's; fewer slices than workers when the population is smaller.
+    """
+    n = max(1, min(workers, population))
+    out, start = [], 0
+    for part in np.array_split(np.arange(population), n):
+        out.append((start, start + len(part)))
+        start += len(part)
+    return out
+
+
+def result_to_arrays(result: BatchResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A batch result as three numpy arrays (what crosses back from a worker)."""
+    return (np.asarray(result.front_start, dtype=float), np.asarray(result.front_end, dtype=float),
+            np.asarray(result.unstable, dtype=bool))
+
+
+def arrays_to_result(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> BatchResult:
+    """Join the slices' arrays, in slice order, into one :class:`BatchResult`."""
+    return BatchResult(
+        front_start=np.concatenate([p[0] for p in parts]),
+        front_end=np.concatenate([p[1] for p in parts]),
+        unstable=np.concatenate([p[2] for p in parts]),
+    )
