@@ -34,6 +34,8 @@ class CompiledBody:
     growth_dofs: np.ndarray  # skeleton dof index of each growth joint
     joint_dofs: np.ndarray  # dof index of every 1-dof joint, link order (after the 6 root dofs)
     max_effort: np.ndarray  # [n_dofs] the servo cap of each dof (0 for the free root)
+    control_lower: np.ndarray  # position range of each controlled joint (controller order)
+    control_upper: np.ndarray
     q0: np.ndarray  # start positions [n_dofs]
     centers: np.ndarray  # [L, 3] box centre of each link in its own frame
 
@@ -150,6 +152,8 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
         growth_dofs=growth,
         joint_dofs=joint_dofs,
         max_effort=max_effort,
+        control_lower=np.array([j.lower for j in body.controlled], dtype=float),
+        control_upper=np.array([j.upper for j in body.controlled], dtype=float),
         q0=q0,
         centers=np.array([link.center for link in body.links], dtype=float),
     )

@@ -1,4 +1,4 @@
-"""The DART backend: dartpy 6.20, one world per body (cached), one episode at a time.
+"""The DART backend: dartpy 6.20, one world per body (cached) and per thread.
 
 Servo law (every 5 ms physics step): each joint is a DART SERVO actuator, i.e. a velocity
 constraint the contact solver meets with an effort inside the joint's cap
@@ -7,7 +7,9 @@ velocity is ``gain * (target - q)``, so the joint approaches its target as a fir
 lag (time constant 1 / gain) whenever the cap allows, and the cap is enforced by the solver
 itself. Targets are held for a whole control step (``episode.substeps`` physics steps).
 
-DART does not repeat bitwise after a reset (~1e-15 differences); ``deterministic`` says so.
+Repeatability: with the ODE detector the same controls repeated bitwise in every test here,
+but DART does not promise it (FCL differed by ~6e-11 after other episodes), so the backend
+declares ``deterministic = 1e-9``.
 """
 from __future__ import annotations
 
@@ -112,7 +114,12 @@ class DartSimulator(Simulator):
         try:
             for k in range(self.episode.control_steps):
                 q = robot.getPositions()
-                setpoint[cb.control_dofs] = targets_at(k, q[cb.control_dofs])
+                # Setpoints are clipped to the joint range (as MuJoCo's ctrlrange does): at a
+                # position limit DART's joint constraint replaces the servo by the stop, so a
+                # servo aimed past the limit would press on it with unbounded force.
+                setpoint[cb.control_dofs] = np.clip(
+                    targets_at(k, q[cb.control_dofs]), cb.control_lower, cb.control_upper
+                )
                 for _ in range(self.episode.substeps):
                     # world.step() zeroes commands unless told not to; we rewrite them anyway.
                     robot.setCommands(gain * (setpoint - q))
@@ -211,8 +218,10 @@ class DartSimulator(Simulator):
     def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
         """One episode recording ``joint_name``'s position and servo effort each physics step.
 
-        The effort is the servo constraint's impulse over the step divided by the step: the
-        force the solver applied, which it keeps inside ``[-max_effort, max_effort]``.
+        The effort is the joint constraint's impulse over the step divided by the step: the
+        force the solver applied, which it keeps inside ``[-max_effort, max_effort]``. (Were
+        the joint pushed onto a position limit, DART's constraint would report the stop's
+        reaction instead; setpoints are clipped to the range so the servo never aims there.)
         """
         targets = np.asarray(targets, dtype=float)
         cb = self.compiled(body)
