@@ -37,7 +37,7 @@ from .kinematics import joint_positions
 MASS_RTOL = 0.01  # total mass within 1 % of the description
 HEIGHT_TOL = 0.005  # standing body height within 5 mm of the geometry's prediction (m)
 # A revolute joint driven beyond its range may overshoot the limit by RANGE_TOL_PEAK at an
-# impact (soft limit constraints: MuJoCo ~2.5, pybullet ~1.6 deg here) and by RANGE_TOL_HELD
+# impact (soft limit constraints: MuJoCo ~2.5, pybullet ~2.0 deg here) and by RANGE_TOL_HELD
 # once it rests against the limit (the last 0.2 s of each half of the test).
 RANGE_TOL_PEAK = math.radians(3.0)
 RANGE_TOL_HELD = math.radians(0.5)

@@ -238,7 +238,9 @@ class PybulletSimulator(Simulator):
         p, cid = self._p, self._cid
         pos, quat = p.getBasePositionAndOrientation(m.uid, physicsClientId=cid)
         poses = [(pos, quat)]
-        poses += [(st[0], st[1]) for st in p.getLinkStates(m.uid, m.link_index, physicsClientId=cid)]
+        # Without computeForwardKinematics pybullet returns link poses cached before the last
+        # step's integration: one step behind the base and the joint positions.
+        poses += [(st[0], st[1]) for st in p.getLinkStates(m.uid, m.link_index, computeForwardKinematics=1, physicsClientId=cid)]
         P = np.array([q[0] for q in poses], dtype=float)
         Q = np.array([(q[1][3], q[1][0], q[1][1], q[1][2]) for q in poses], dtype=float)
         return P, Q
