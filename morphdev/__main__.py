@@ -36,7 +36,8 @@ def hydra_app(cfg: DictConfig) -> float:
     except ConfigError as err:
         fail(str(err))
     if p.run.progress:
-        print(f"done: final best {summary['final_best']:+.4f}, results in {run_dir}", flush=True)
+        print(f"done: best of the last generation {summary['final_best']:+.4f} (best ever {summary['best_ever']:+.4f}), "
+              f"results in {run_dir}", flush=True)
     return summary["final_best"]
 
 
