@@ -161,6 +161,9 @@ def test_a_blow_up_is_marked_unstable_not_raised():
     assert result.unstable.all()
     fit, bad = fitness_from(result.front_start, result.front_end, result.unstable, EP)
     assert bad.all() and np.all(fit == EP.unstable_fitness)
+    traj = s.trajectory(body, targets[0])  # same shape, NaN after the blow-up
+    assert traj.positions.shape == (EP.control_steps + 1, len(body.links), 3)
+    assert np.isnan(traj.positions[-1]).all()
 
 
 def test_threads_give_the_same_results(quadruped):
@@ -173,3 +176,13 @@ def test_threads_give_the_same_results(quadruped):
     finally:
         s.close()
     assert np.max(np.abs(one - two)) <= DartSimulator.deterministic
+
+
+def test_cache_keeps_the_latest_bodies(quadruped):
+    from morphdev_plugins.dart.simulator import CACHED_BODIES
+
+    s = DartSimulator()
+    bodies = [quadruped.body(i / 10) for i in range(CACHED_BODIES + 2)]
+    for body in bodies:
+        s.compiled(body)
+    assert len(s._cache) == CACHED_BODIES and bodies[-1].key() in s._cache

@@ -26,6 +26,8 @@ from .config import DartConfig
 MAX_SPEED = 1.0e3
 # m or rad: any generalized coordinate beyond this means the state has blown up.
 MAX_COORDINATE = 1.0e3
+# Compiled worlds kept per simulator (oldest dropped first).
+CACHED_BODIES = 8
 
 
 def quaternion_wxyz(r: np.ndarray) -> np.ndarray:
@@ -68,9 +70,10 @@ class DartSimulator(Simulator):
         if key not in self._cache:
             from .builder import compile_body
 
-            c = self.config
-            self._cache[key] = compile_body(
-                body, self.episode.physics_dt, c.collision_detector)
+            # A growing body is a new key every generation: keep only the latest few.
+            while len(self._cache) >= CACHED_BODIES:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = compile_body(body, self.episode.physics_dt, self.config.collision_detector)
         return self._cache[key]
 
     def _reset(self, cb) -> None:
@@ -206,6 +209,11 @@ class DartSimulator(Simulator):
             front.append(self._front(cb, body))
 
         self._episode(body, lambda k, obs: targets[k], on_control_step=record)
+        n_links = len(body.links)
+        while len(positions) < self.episode.control_steps + 1:  # blown up: NaN from there on
+            positions.append(np.full((n_links, 3), np.nan))
+            quaternions.append(np.full((n_links, 4), np.nan))
+            front.append(np.full(3, np.nan))
         t = len(positions)
         return Trajectory(
             link_names=[link.name for link in body.links],
