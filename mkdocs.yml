@@ -1,0 +1,29 @@
+# The docs site: `mkdocs build --strict` (tests/test_docs.py runs it in `make test`).
+site_name: morphdev
+site_description: Grow a robot's body while it learns to walk; a framework for morphological-development studies.
+docs_dir: docs
+theme:
+  name: mkdocs
+# The configuration and hook references are generated from the code while the site is built.
+hooks:
+  - docs/gen_reference.py
+exclude_docs: |
+  gen_reference.py
+markdown_extensions:
+  - admonition
+  - toc:
+      permalink: true
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Concepts: concepts.md
+  - Configuration: configuration.md
+  - Writing plugins: plugins.md
+  - The legged robots: morphology.md
+  - Backends: backends.md
+  - Learners: learners.md
+  - Reproducing the paper: study.md
