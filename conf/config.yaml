@@ -5,7 +5,7 @@ defaults:
   - morph: quadruped
   - growth: linear
   - learner: neat
-  - evaluator: serial
+  - evaluator: auto
   - _self_
 
 generations: 300

@@ -1,0 +1,170 @@
+"""The limit: each engine's own stepping loop on the backend's compiled model, no framework.
+
+Every raw loop runs the same episodes as the framework (the same targets [P, K, A], several
+controllers) on the model the backend compiled, with only the engine calls an episode needs:
+reset, set the servo targets once per control step, step ``substeps`` times. For the
+engine's own 2-process scaling, :func:`parallel` runs the same raw loop in two spawned
+processes at once (started together behind a barrier).
+
+The loops read a few of the backends' internals (compiled models, gains): a benchmark may,
+a plugin may not.
+"""
+from __future__ import annotations
+
+import dataclasses
+import time
+from multiprocessing import get_context
+
+import numpy as np
+
+from morphdev.body import Body
+from morphdev.episode import EpisodeConfig
+from morphdev.evaluator import SimulatorSpec
+
+
+def mujoco_python(sim, body: Body, targets: np.ndarray) -> None:
+    """A Python ``mj_step`` loop, one thread."""
+    import mujoco
+
+    c = sim.compiled(body)
+    m = c.model
+    d = mujoco.MjData(m)
+    a, sub = targets.shape[2], sim.episode.substeps
+    for rows in targets:
+        mujoco.mj_resetData(m, d)
+        d.qpos[:] = c.initial_qpos
+        d.ctrl[:] = c.initial_ctrl
+        for target in rows:
+            d.ctrl[:a] = target
+            mujoco.mj_step(m, d, nstep=sub)
+
+
+def mujoco_rollout(sim, body: Body, targets: np.ndarray, threads: int) -> None:
+    """``mujoco.rollout`` over the whole control array on ``threads`` threads."""
+    import mujoco
+    import mujoco.rollout
+
+    c = sim.compiled(body)
+    m = c.model
+    datas = [mujoco.MjData(m) for _ in range(threads)]
+    d = datas[0]
+    mujoco.mj_resetData(m, d)
+    d.qpos[:] = c.initial_qpos
+    d.ctrl[:] = c.initial_ctrl
+    full = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    init = np.empty(mujoco.mj_stateSize(m, full))
+    mujoco.mj_getState(m, d, init, full)
+    p, k, a = targets.shape
+    ctrl = np.empty((p, k, m.nu))
+    ctrl[:, :, :a] = targets
+    ctrl[:, :, a:] = c.initial_ctrl[a:]
+    ctrl = np.repeat(ctrl, sim.episode.substeps, axis=1)
+    with mujoco.rollout.Rollout(nthread=0 if threads == 1 else threads) as pool:
+        pool.rollout(m, datas, np.tile(init, (p, 1)), ctrl, control_spec=mujoco.mjtState.mjSTATE_CTRL,
+                     initial_warmstart=np.zeros((p, m.nv)))
+
+
+def pybullet_loop(sim, body: Body, targets: np.ndarray) -> None:
+    """restoreState, then per control step one motor-array call and ``substeps`` steps."""
+    p, cid = sim._p, sim._cid
+    m = sim._load(body)
+    n, g = len(m.control), len(m.growth)
+    sub = sim.episode.substeps
+    vgain = sim.config.velocity_gain
+    for rows in targets:
+        p.restoreState(m.state, physicsClientId=cid)
+        if g:
+            p.setJointMotorControlArray(m.uid, m.growth, p.POSITION_CONTROL, targetPositions=[body.extension] * g,
+                                        targetVelocities=[0.0] * g, forces=m.growth_effort,
+                                        positionGains=[sim._kp_pri] * g, velocityGains=[vgain] * g,
+                                        physicsClientId=cid)
+        for target in rows:
+            p.setJointMotorControlArray(m.uid, m.control, p.POSITION_CONTROL, targetPositions=target.tolist(),
+                                        targetVelocities=[0.0] * n, forces=m.control_effort,
+                                        positionGains=[sim._kp_rev] * n, velocityGains=[vgain] * n,
+                                        physicsClientId=cid)
+            for _ in range(sub):
+                p.stepSimulation(physicsClientId=cid)
+
+
+def dart_loop(sim, body: Body, targets: np.ndarray) -> None:
+    """The backend's reset, then a servo command and ``world.step`` per physics step.
+
+    DART's servos are velocity servos whose P law runs in Python each step, so that law is
+    part of the engine's own loop here too.
+    """
+    cb = sim.compiled(body)
+    robot, world = cb.robot, cb.world
+    gain = np.zeros(robot.getNumDofs())
+    gain[cb.control_dofs] = sim.config.servo_gain
+    gain[cb.growth_dofs] = sim.config.growth_gain
+    sub = sim.episode.substeps
+    for rows in targets:
+        sim._reset(cb)
+        setpoint = cb.q0.copy()
+        q = robot.getPositions()
+        for target in rows:
+            setpoint[cb.control_dofs] = target
+            for _ in range(sub):
+                robot.setCommands(gain * (setpoint - q))
+                world.step(False)
+                q = robot.getPositions()
+
+
+def loops(engine: str) -> dict:
+    """The raw loops of ``engine``: {label: (function(sim, body, targets), threads)}."""
+    if engine == "mujoco":
+        return {
+            "python mj_step": (mujoco_python, 1),
+            "rollout 1 thread": (lambda s, b, t: mujoco_rollout(s, b, t, 1), 1),
+            "rollout 2 threads": (lambda s, b, t: mujoco_rollout(s, b, t, 2), 2),
+        }
+    if engine == "pybullet":
+        return {"step loop": (pybullet_loop, 1)}
+    if engine == "dart":
+        return {"step loop": (dart_loop, 1)}
+    raise ValueError(f"no raw loop for {engine}")
+
+
+def single_loop(engine: str):
+    """The raw loop run in each of the two parallel processes (the 1-thread Python loop)."""
+    return {"mujoco": mujoco_python, "pybullet": pybullet_loop, "dart": dart_loop}[engine]
+
+
+def time_loop(fn, sim, body: Body, targets: np.ndarray) -> float:
+    """Seconds for the raw loop ``fn`` over every row of ``targets`` (model compiled first)."""
+    fn(sim, body, targets[:1])  # compile and warm the model outside the timing
+    t0 = time.perf_counter()
+    fn(sim, body, targets)
+    return time.perf_counter() - t0
+
+
+def _child(engine: str, spec: dict, body: Body, targets: np.ndarray, barrier, out) -> None:
+    sim = SimulatorSpec(**spec).build()
+    fn = single_loop(engine)
+    fn(sim, body, targets[:1])
+    barrier.wait(timeout=120)
+    t0 = time.perf_counter()
+    fn(sim, body, targets)
+    out.put(time.perf_counter() - t0)
+    sim.close()
+
+
+def parallel(engine: str, episode: EpisodeConfig, body: Body, targets: np.ndarray, processes: int = 2) -> float:
+    """Episodes/s of ``processes`` raw loops running at once, each over all of ``targets``."""
+    ctx = get_context("spawn")
+    spec = dataclasses.asdict(SimulatorSpec(engine, {}, dataclasses.asdict(episode)))
+    barrier, out = ctx.Barrier(processes), ctx.Queue()
+    procs = [ctx.Process(target=_child, args=(engine, spec, body, targets, barrier, out), daemon=True)
+             for _ in range(processes)]
+    for proc in procs:
+        proc.start()
+    try:
+        times = [out.get(timeout=600) for _ in procs]
+    finally:
+        for proc in procs:
+            proc.join(timeout=10)
+            if proc.exitcode is None:
+                proc.kill()
+                proc.join()
+    return processes * len(targets) / max(times)
