@@ -7,14 +7,14 @@ theme:
 # The configuration and hook references are generated from the code while the site is built.
 hooks:
   - docs/gen_reference.py
+# Scripts beside the pages (this generator, figure scripts) are not part of the site.
 exclude_docs: |
-  gen_reference.py
+  *.py
 markdown_extensions:
   - admonition
   - toc:
       permalink: true
 validation:
-  omitted_files: warn
   absolute_links: warn
   unrecognized_links: warn
 nav:
