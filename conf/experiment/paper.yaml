@@ -13,10 +13,13 @@
 # that parallel jobs never oversubscribe the machine; see docs/study.md.
 defaults:
   - override /growth: linear
+  - override /evaluator: auto   # MuJoCo: batched (mujoco.rollout) on workers threads
 
 generations: 300
 evaluator:
-  workers: 1
+  workers: 1   # one core per job; jobs x workers <= cores (docs/study.md)
+record:
+  every: 100   # a rerun recording of the best every 100 generations (+ the last), ~90 KB each
 
 hydra:
   mode: MULTIRUN

@@ -10,10 +10,13 @@
 # job (evaluator.workers: 1); joblib runs one job per core.
 defaults:
   - override /growth: linear
+  - override /evaluator: auto   # MuJoCo: batched (mujoco.rollout) on workers threads
 
 generations: 100
 evaluator:
-  workers: 1
+  workers: 1   # one core per job; jobs x workers <= cores (docs/study.md)
+record:
+  every: 50   # a rerun recording of the best every 50 generations (+ the last), ~90 KB each
 
 hydra:
   mode: MULTIRUN
