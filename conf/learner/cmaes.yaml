@@ -9,6 +9,7 @@ harmonics: 3
 feature_frequency: 1.0  # w, rad per control step
 init: torch             # start mean: torch's default init (seeded) | zeros
 diagonal: false         # separable CMA-ES (diagonal covariance)
+blas_threads: 1         # OpenBLAS threads for pycma's ask/tell (1: measured fastest here); 0: numpy's default
 device: cpu             # torch device of the batched forward: cpu | cuda | cuda:1 ...
 dtype: float64          # float64 | float32
 seed: null              # null: the run's seed

@@ -23,6 +23,7 @@ class CmaesConfig:
     feature_frequency: float = bounded(1.0, gt=0.0, help="w of the harmonic features, rad per control step")
     init: str = bounded("torch", choices=["torch", "zeros"], help="initial mean: torch's default init (seeded) or zeros")
     diagonal: bool = bounded(False, help="separable CMA-ES (diagonal covariance), for large policies")
+    blas_threads: int = bounded(1, ge=0, help="OpenBLAS threads for pycma's ask/tell; 0: numpy's default (see blas.py)")
     device: str = bounded("cpu", help='torch device of the policy forward, e.g. "cpu", "cuda", "cuda:1"')
     dtype: str = bounded("float64", choices=["float32", "float64"], help="torch dtype of the policy forward")
     seed: Optional[int] = bounded(None, ge=0, help="learner seed; null: the run's seed")

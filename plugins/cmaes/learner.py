@@ -90,8 +90,11 @@ class CmaesLearner(Learner):
     def ask(self) -> PolicyCandidates:
         from .policy import PolicyBatch
 
+        from .blas import blas_threads
+
         if self._asked is None:
-            self._asked = np.array(self.es.ask(), dtype=float)
+            with blas_threads(self.config.blas_threads):
+                self._asked = np.array(self.es.ask(), dtype=float)
         return PolicyCandidates(PolicyBatch(self.arch, self._asked, self.config.device, self.config.dtype))
 
     def tell(self, fitness: np.ndarray) -> None:
@@ -101,7 +104,10 @@ class CmaesLearner(Learner):
         if fit.shape[0] != self._asked.shape[0]:
             raise ValueError(f"{fit.shape[0]} fitness values for {self._asked.shape[0]} candidates")
         cost = np.where(np.isfinite(fit), -fit, _WORST)
-        self.es.tell(list(self._asked), cost.tolist())
+        from .blas import blas_threads
+
+        with blas_threads(self.config.blas_threads):
+            self.es.tell(list(self._asked), cost.tolist())
         i = int(np.argmax(np.where(np.isfinite(fit), fit, -np.inf)))
         if np.isfinite(fit[i]) and (self._best_fitness is None or fit[i] > self._best_fitness):
             self._best_fitness = float(fit[i])

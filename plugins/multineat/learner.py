@@ -1,0 +1,227 @@
+"""``learner=multineat``: the paper's learner, MultiNEAT 0.12, driven by ask/tell.
+
+One ``Population.Epoch()`` per ``tell``. Candidates are the population's genomes in
+MultiNEAT's own order (species by species), each compiled once to numpy arrays
+(:mod:`.network`). MultiNEAT is imported when a learner is built, so the plugin registers
+(and the rest of morphdev runs) without it.
+
+Resume: MultiNEAT 0.12 cannot save its random generator, and ``Population.Save`` plus
+``Population(filename)`` lose the species (membership, ages, stagnation counters, best
+fitness), the generation counter, the best genome ever, the dynamic compatibility threshold's
+history and the phased-search counters. So :meth:`MultineatLearner.state` stores what decides
+the run instead, the seed and every fitness vector told so far, and
+:meth:`MultineatLearner.load_state` replays them through a fresh population (MultiNEAT is
+deterministic for a seed and a fitness sequence); a digest of the population's genomes
+checks that the replay arrived at the saved population.
+"""
+from __future__ import annotations
+
+import hashlib
+from typing import Any
+
+import numpy as np
+
+from morphdev.config import ConfigError
+from morphdev.learner import Candidates, Learner
+
+from .config import PARAMETERS
+from .network import CompiledNetwork, genome_data
+
+STATE_FORMAT = "morphdev.multineat/1"
+
+
+def import_multineat():
+    """The MultiNEAT module (``multineat`` on PyPI 0.12; ``MultiNEAT`` in older builds)."""
+    try:
+        import multineat as neat
+    except ImportError:
+        try:
+            import MultiNEAT as neat  # type: ignore[no-redef]
+        except ImportError as err:
+            raise ImportError(
+                "learner=multineat needs MultiNEAT: pip install 'morphdev[multineat]' (multineat==0.12)"
+            ) from err
+    return neat
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    for dist in ("multineat", "MultiNEAT"):
+        try:
+            return version(dist)
+        except PackageNotFoundError:
+            continue
+    return "unknown"
+
+
+class GenomeCandidates(Candidates):
+    """A generation's networks, as plain-data genomes compiled to numpy (or MultiNEAT nets)."""
+
+    open_loop = True
+
+    def __init__(self, genomes: list[dict], activations: int, native: list[Any] | None = None):
+        self.genomes = genomes
+        self.activations = activations
+        self.networks = [CompiledNetwork(g) for g in genomes]
+        self.native = native  # MultiNEAT genomes, for network=multineat
+
+    @property
+    def size(self) -> int:
+        return len(self.genomes)
+
+    def outputs(self, inputs: np.ndarray) -> np.ndarray:
+        if self.native is not None:
+            return np.stack([multineat_outputs(g, inputs, self.activations) for g in self.native])
+        return np.stack([net.outputs(inputs, self.activations) for net in self.networks])
+
+    def policy(self, index: int):
+        net = self.networks[index]
+        return lambda x: net.outputs(np.asarray(x, dtype=float)[None, : net.n_inputs], self.activations)[0]
+
+
+def multineat_outputs(genome: Any, inputs: np.ndarray, activations: int = 2) -> np.ndarray:
+    """MultiNEAT's own activation, as the authors ran it: per control step Flush, Input, Activate x n."""
+    neat = import_multineat()
+    net = neat.NeuralNetwork()
+    genome.BuildPhenotype(net)
+    rows = []
+    for x in np.asarray(inputs, dtype=float):
+        net.Flush()
+        net.Input([float(v) for v in x])
+        for _ in range(activations):
+            net.Activate()
+        rows.append(list(net.Output()))
+    return np.array(rows, dtype=float)
+
+
+class MultineatLearner(Learner):
+    """MultiNEAT 0.12 with the authors' parameters (see :class:`~.config.MultineatConfig`).
+
+    The genome starts minimal: ``n_inputs`` inputs (the last one is MultiNEAT's bias
+    neuron, fed the constant bias input 1.0), no hidden neurons, ``n_outputs`` unsigned
+    sigmoid outputs, weights uniform in [-weight_range, weight_range]; the Population's RNG
+    is seeded with the run's seed.
+    """
+
+    def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
+        super().__init__(config, n_inputs, n_outputs, seed)
+        self.neat = import_multineat()
+        self.learner_seed = int(config.seed if config.seed is not None else seed)
+        self.parameters = self._parameters()
+        self.population = self._new_population()
+        self.generation = 0
+        self.told: list[list[float]] = []
+        self._asked: list[Any] | None = None
+        self._best: dict | None = None
+
+    def _parameters(self):
+        neat = self.neat
+        p = neat.Parameters()
+        for key, field in PARAMETERS.items():
+            setattr(p, field, getattr(self.config, key))
+        for field, value in self.config.params.items():
+            if not hasattr(p, field):
+                raise ConfigError(f"learner.params.{field}: not a MultiNEAT.Parameters field")
+            setattr(p, field, value)
+        # Unsigned sigmoid everywhere, as the authors' genomes (MultiNEAT's default too).
+        return p
+
+    def _new_population(self):
+        neat = self.neat
+        sig = neat.ActivationFunction.UNSIGNED_SIGMOID
+        genome = neat.Genome(0, self.n_inputs, 0, self.n_outputs, False, sig, sig, 0, self.parameters, 0)
+        return neat.Population(genome, self.parameters, True, float(self.config.weight_range), self.learner_seed)
+
+    def _genomes(self) -> list[Any]:
+        return [g for s in self.population.Species for g in s.Individuals]
+
+    def ask(self) -> GenomeCandidates:
+        if self._asked is None:
+            self._asked = self._genomes()
+        # copies: the population's own genomes are freed by the next Epoch()
+        native = [self.neat.Genome(g) for g in self._asked] if self.config.network == "multineat" else None
+        return GenomeCandidates([genome_data(g) for g in self._asked], int(self.config.activations), native)
+
+    def tell(self, fitness: np.ndarray) -> None:
+        if self._asked is None:
+            raise RuntimeError("tell() before ask()")
+        fit = [float(f) for f in np.asarray(fitness, dtype=float).reshape(-1)]
+        if len(fit) != len(self._asked):
+            raise ValueError(f"{len(fit)} fitness values for {len(self._asked)} genomes")
+        self._tell(fit)
+
+    def _tell(self, fit: list[float]) -> None:
+        genomes = self._asked if self._asked is not None else self._genomes()
+        offset = float(self.config.fitness_offset)
+        best = int(np.argmax(np.where(np.isfinite(fit), fit, -np.inf)))
+        if np.isfinite(fit[best]) and (self._best is None or fit[best] > self._best["fitness"]):
+            self._best = {"fitness": fit[best], "genome": genome_data(genomes[best]),
+                          "multineat": genomes[best].Serialize(), "generation": self.generation}
+        for g, f in zip(genomes, fit):
+            g.SetFitness(f + offset)
+            g.SetEvaluated()
+        self._asked = None  # Epoch replaces the genomes: the references are stale after it
+        self.population.Epoch()
+        self.told.append(fit)
+        self.generation += 1
+
+    def best(self) -> dict:
+        if self._best is None:
+            g = self._genomes()[0]
+            best = {"fitness": None, "genome": genome_data(g), "multineat": g.Serialize(), "generation": None}
+        else:
+            best = self._best
+        return {
+            "learner": "multineat",
+            "fitness": best["fitness"],
+            "generation": best["generation"],
+            "n_inputs": self.n_inputs,
+            "n_outputs": self.n_outputs,
+            "activations": int(self.config.activations),
+            "genome": best["genome"],
+            "multineat_genome": best["multineat"],
+        }
+
+    @classmethod
+    def controller_from(cls, data: dict) -> GenomeCandidates:
+        """The best network from plain data, evaluated with numpy (MultiNEAT not needed)."""
+        return GenomeCandidates([data["genome"]], int(data.get("activations", 2)))
+
+    def digest(self) -> str:
+        """A hash of the population's genomes (MultiNEAT's own serialization)."""
+        h = hashlib.sha256()
+        for g in self._genomes():
+            h.update(g.Serialize().encode())
+        return h.hexdigest()
+
+    def state(self) -> dict:
+        if self._asked is not None:
+            raise RuntimeError("MultiNEAT learner state between ask() and tell(): save after tell()")
+        return {
+            "format": STATE_FORMAT,
+            "multineat_version": _version(),
+            "seed": self.learner_seed,
+            "generation": self.generation,
+            "told": [list(f) for f in self.told],
+            "digest": self.digest(),
+        }
+
+    def load_state(self, state: dict) -> None:
+        if state.get("format") != STATE_FORMAT:
+            raise ValueError(f"not a MultiNEAT learner state (format {state.get('format')!r}, expected {STATE_FORMAT})")
+        if state["seed"] != self.learner_seed:
+            raise ValueError(f"MultiNEAT state of seed {state['seed']}; this learner has seed {self.learner_seed}")
+        self.population = self._new_population()
+        self.generation, self.told, self._asked, self._best = 0, [], None, None
+        for fit in state["told"]:
+            self._tell([float(f) for f in fit])
+        if self.digest() != state["digest"]:
+            raise ValueError(
+                f"MultiNEAT replay of {len(state['told'])} generations did not reproduce the saved population "
+                f"(saved with multineat {state['multineat_version']}, this is {_version()})"
+            )
+
+    @staticmethod
+    def library_version() -> str:
+        return f"multineat {_version()}"
