@@ -50,10 +50,10 @@ def write_job(job: Path, morph: str, until: int, seed: int, generations: int, fi
         run.write_summary({"final_best": rows[-1]["best"], "generations": generations})
 
 
-@pytest.fixture
-def sweep(tmp_path) -> Path:
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory) -> Path:
     """multirun.yaml plus job dirs 0..N in BasicSweeper's order; job 5 missing, job 9 incomplete."""
-    root = tmp_path / "multirun" / "2025-01-01" / "12-00-00"
+    root = tmp_path_factory.mktemp("sweep") / "multirun" / "2025-01-01" / "12-00-00"
     root.mkdir(parents=True)
     multirun = {"generations": GENERATIONS, "seed": 0, "growth": {"name": "linear", "until": 60},
                 "hydra": {"sweep": {"dir": str(root), "subdir": "${hydra.job.num}"},
@@ -79,14 +79,20 @@ def read_csv(path: Path) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
+@pytest.fixture(scope="module")
+def analyzed(sweep, tmp_path_factory) -> tuple[Path, list[Path]]:
+    """The analyzer's output folder and the files it reported, computed once for this module."""
+    out = tmp_path_factory.mktemp("analysis")
+    return out, analyze(sweep, out)
+
+
 def analyze(source: Path, out: Path, **settings):
     analyzer = get_registry().build("analyzer", "paper", settings, prefix="analyzer")
     return analyzer.analyze(source, out, log=lambda *a: None)
 
 
-def test_stats_match_scipy_and_left_out_runs_are_listed(sweep, tmp_path):
-    out = tmp_path / "out"
-    analyze(sweep, out)
+def test_stats_match_scipy_and_left_out_runs_are_listed(analyzed):
+    out = analyzed[0]
     rows = {(r["morph"], int(r["until"])): r for r in read_csv(out / "stats.csv")}
     # job 5 = quadruped G=0 seed 5 (missing); job 9 = quadruped G=2 seed 3 (incomplete)
     excluded = {("quadruped", 0, 5), ("quadruped", 2, 3)}
@@ -123,9 +129,8 @@ def test_stats_match_scipy_and_left_out_runs_are_listed(sweep, tmp_path):
     assert {r["status"] for r in runs if r["run"] in ("5", "9")} == {"missing", "incomplete"}
 
 
-def test_figures_are_valid_png_and_svg(sweep, tmp_path):
-    out = tmp_path / "out"
-    files = analyze(sweep, out)
+def test_figures_are_valid_png_and_svg(analyzed):
+    out, files = analyzed
     names = {p.name for p in files}
     for stem in ["fig2_quadruped", "fig2_hexapod", "fig3_quadruped", "fig3_hexapod", "fig4"]:
         assert f"{stem}.png" in names and f"{stem}.svg" in names
@@ -137,9 +142,8 @@ def test_figures_are_valid_png_and_svg(sweep, tmp_path):
     assert matplotlib.image.imread(out / "fig3_quadruped.png").ndim == 3
 
 
-def test_claims_table_is_generated(sweep, tmp_path):
-    out = tmp_path / "out"
-    analyze(sweep, out)
+def test_claims_table_is_generated(analyzed):
+    out = analyzed[0]
     claims = {c["claim"]: c for c in read_csv(out / "claims.csv")}
     # no G=60 in this design
     assert claims["quadruped: growth until G = 60 beats the reference"]["verdict"] == "no data"
@@ -149,9 +153,8 @@ def test_claims_table_is_generated(sweep, tmp_path):
     assert {c["verdict"] for c in claims.values()} <= {"holds", "fails", "not significant", "no data"}
 
 
-def test_report_regenerates_from_runs_csv(sweep, tmp_path):
-    first, second = tmp_path / "first", tmp_path / "second"
-    analyze(sweep, first)
+def test_report_regenerates_from_runs_csv(analyzed, tmp_path):
+    first, second = analyzed[0], tmp_path / "second"
     second.mkdir()
     (second / "runs.csv").write_bytes((first / "runs.csv").read_bytes())
     analyze(second / "runs.csv", second)
@@ -160,17 +163,21 @@ def test_report_regenerates_from_runs_csv(sweep, tmp_path):
 
 
 def test_cli_progress_and_one_line_error(sweep, tmp_path):
-    ok = subprocess.run([sys.executable, "-m", "morphdev.analyze", str(sweep), "--set", "formats=[png]"],
+    ok = subprocess.run([sys.executable, "-m", "morphdev.analyze", str(sweep), "--out", str(tmp_path / "cli"),
+                         "--set", "formats=[png]"],
                         capture_output=True, text=True, timeout=120)
     assert ok.returncode == 0, ok.stderr
     assert "36 runs" in ok.stdout and "wrote" in ok.stdout
-    assert (sweep / "analysis" / "report.md").exists() and not (sweep / "analysis" / "fig4.svg").exists()
+    assert (tmp_path / "cli" / "report.md").exists() and not (tmp_path / "cli" / "fig4.svg").exists()
     empty = tmp_path / "empty"
     empty.mkdir()
     bad = subprocess.run([sys.executable, "-m", "morphdev.analyze", str(empty)], capture_output=True, text=True,
                          timeout=60)
     assert bad.returncode == 2
     assert bad.stderr.strip().count("\n") == 0 and "holds no morphdev runs" in bad.stderr
+    unknown = subprocess.run([sys.executable, "-m", "morphdev.analyze", str(sweep), "--analyzer", "nope"],
+                             capture_output=True, text=True, timeout=60)
+    assert unknown.returncode == 2 and "unknown analyzer; known: paper" in unknown.stderr
 
 
 def test_core_entry_imports_no_scipy_or_matplotlib():

@@ -81,3 +81,24 @@ def test_presets_expand_to_their_design(tmp_path, preset, jobs, generations):
     else:
         params = yaml.safe_load(OmegaConf.to_yaml(cfg.hydra.sweeper.params))
         assert len(design) == len(str(params["growth.until"]).split(",")) * 10
+
+
+def test_slurm_launcher_defaults_compose_without_warnings():
+    import warnings
+
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    GlobalHydra.instance().clear()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # e.g. Hydra's deprecated automatic schema matching
+            with initialize_config_module(config_module="morphdev_conf", version_base="1.3"):
+                cfg = compose(config_name="config", overrides=["hydra/launcher=slurm", "+experiment=paper"],
+                              return_hydra_config=True)
+    finally:
+        GlobalHydra.instance().clear()
+    launcher = cfg.hydra.launcher
+    assert launcher._target_.endswith("SlurmLauncher")
+    assert launcher.cpus_per_task == cfg.evaluator.workers == 1
+    assert launcher.timeout_min == 60 and launcher.max_num_timeout == 3 and launcher.signal_delay_s == 120

@@ -163,8 +163,8 @@ class Claims:
             iqr = [float(np.subtract(*np.percentile(cells[g], [75, 25]))) for g in gs]
             rho, p = spearman(gs, iqr)
             rise[morph] = iqr[-1] - iqr[0]
-            parts.append(f"{morph}: IQR " + ", ".join(f"G={g} {v:.3g}" for g, v in zip(gs, iqr))
-                         + f" (Spearman rho {_fmt(rho)}, p {_fmt(p)})")
+            test = f"Spearman rho {_fmt(rho)}, p {_fmt(p)}" if rho == rho else f"{len(gs)} settings: no rank test"
+            parts.append(f"{morph}: IQR " + ", ".join(f"G={g} {v:.3g}" for g, v in zip(gs, iqr)) + f" ({test})")
             if rho != rho:
                 verdicts.append("holds" if rise[morph] > 0 else "fails")
             elif rho <= 0:
