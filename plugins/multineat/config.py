@@ -46,7 +46,7 @@ PARAMETERS = {
 class MultineatConfig:
     """``learner=multineat``: MultiNEAT 0.12 with the authors' parameters as defaults."""
 
-    population: int = bounded(50, ge=2, help="PopulationSize (MultiNEAT may drift it by a genome or two)")
+    population: int = bounded(50, ge=2, help="PopulationSize (MultiNEAT's per-species rounding lets the actual size drift)")
     min_species: int = bounded(2, ge=1, help="MinSpecies")
     max_species: int = bounded(7, ge=1, help="MaxSpecies")
     dynamic_compatibility: bool = bounded(True, help="DynamicCompatibility")
