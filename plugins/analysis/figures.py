@@ -57,6 +57,7 @@ def fig3(morph: str, stats: list[dict], values: dict[int, np.ndarray], reference
     fig, ax = plt.subplots(figsize=(1.1 * len(settings) + 2.5, 4.2))
     ax.boxplot([values[s] for s in settings], tick_labels=[setting_label(s, reference) for s in settings],
                whis=1.5, showfliers=True, flierprops={"marker": "o", "markersize": 3})
+    ax.margins(y=0.12)  # room above the boxes for the p-values
     p_by = {r["until"]: r["p"] for r in stats if r["morph"] == morph}
     top = max(float(values[s].max()) for s in settings)
     for i, s in enumerate(settings, start=1):
