@@ -49,7 +49,8 @@ def set_rng_state(state: dict) -> None:
 
 
 def save(run_dir: Path, data: dict) -> None:
-    write_json(Path(run_dir) / FILE, {"format": FORMAT, **data})
+    # Compact: written every generation, read only by resume; indenting it cost ~5x the time.
+    write_json(Path(run_dir) / FILE, {"format": FORMAT, **data}, indent=None)
 
 
 def load(run_dir: Path) -> dict | None:

@@ -13,12 +13,13 @@ HISTORY_FIELDS = [
 ]
 
 
-def write_json(path: Path, data: Any) -> None:
-    """Write JSON atomically (temp file + rename)."""
+def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
+    """Write JSON atomically (temp file + rename); ``indent=None`` writes it compact."""
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
+    separators = None if indent is not None else (",", ":")
     with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=2, sort_keys=False, default=_plain)
+        json.dump(data, fh, indent=indent, separators=separators, sort_keys=False, default=_plain)
         fh.write("\n")
         fh.flush()
         os.fsync(fh.fileno())
