@@ -11,11 +11,15 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
+from morphdev import hookimpl
 from morphdev.experiment import plan, run_experiment
-from morphdev.registry import get_registry
+from morphdev.registry import get_plugin_manager, get_registry
 
 
 def _timed(obj, method: str, clock: dict, key: str) -> None:
+    """Wrap ``obj.method`` to append each call's seconds to ``clock[key]``."""
     inner = getattr(obj, method)
 
     def wrapper(*args, **kwargs):
@@ -23,9 +27,20 @@ def _timed(obj, method: str, clock: dict, key: str) -> None:
         try:
             return inner(*args, **kwargs)
         finally:
-            clock[key] = clock.get(key, 0.0) + time.perf_counter() - t0
+            clock.setdefault(key, []).append(time.perf_counter() - t0)
 
     setattr(obj, method, wrapper)  # an instance attribute: the class's callers find it
+
+
+class _GenerationEnds:
+    """A plugin on the ``morphdev_generation_end`` hook: when each generation finished."""
+
+    def __init__(self, clock: dict):
+        self.clock = clock
+
+    @hookimpl
+    def morphdev_generation_end(self, generation, record, run_dir):
+        self.clock.setdefault("ends", []).append(time.perf_counter())
 
 
 def _register_timed(evaluator: str, learner: str, clock: dict) -> tuple[str, str]:
@@ -60,28 +75,45 @@ def compose(overrides: list[str]):
 
 
 def breakdown(generations: int, overrides: list[str] | None = None) -> dict:
-    """Run the default experiment for ``generations``; seconds per part, per generation."""
+    """Run the default experiment for ``generations``; where each generation's time went.
+
+    The first generation carries one-off costs (worker start, model compile, the recorder's
+    import); the shares are those of the steady generations after it.
+    """
     cfg = compose([f"generations={generations}", "progress=false", *(overrides or [])])
     p = plan(cfg)
     clock: dict = {}
     names = _register_timed(p.names["evaluator"], p.names["learner"], clock)
     p.names["evaluator"], p.names["learner"] = names
-    with tempfile.TemporaryDirectory(prefix="morphdev-bench-") as tmp:
-        t0 = time.perf_counter()
-        summary = run_experiment(p, Path(tmp) / "run")
-        total = time.perf_counter() - t0
+    ends = _GenerationEnds(clock)
+    pm = get_plugin_manager()
+    pm.register(ends, name="bench-generation-ends")
+    try:
+        with tempfile.TemporaryDirectory(prefix="morphdev-bench-") as tmp:
+            t0 = time.perf_counter()
+            summary = run_experiment(p, Path(tmp) / "run")
+            total = time.perf_counter() - t0
+    finally:
+        pm.unregister(ends)
     loop = summary["wall_s"]
-    sim = clock["simulate"]
+    # Generations 1.. (steady state): from one generation's end to the next one's.
+    steady = slice(1, None) if generations > 1 else slice(None)
+    sim = np.array(clock["simulate"])[steady]
+    evaluate = np.array(clock["evaluate"])[steady]
+    learner = (np.array(clock["ask"]) + np.array(clock["tell"]))[steady]
+    wall = np.diff(clock["ends"]) if generations > 1 else np.array([loop])
     parts = {
-        "simulation": sim,
-        "control generation + fitness": clock["evaluate"] - sim,
-        "learner ask + tell": clock["ask"] + clock["tell"],
-        "bookkeeping (history, checkpoint, best)": loop - clock["evaluate"] - clock["ask"] - clock["tell"],
+        "simulation": sim.sum(),
+        "control generation + fitness": (evaluate - sim).sum(),
+        "learner ask + tell": learner.sum(),
+        "bookkeeping (history, checkpoint, best, recording)": wall.sum() - evaluate.sum() - learner.sum(),
     }
+    first = loop - wall.sum() if generations > 1 else 0.0
     return {
-        "generations": generations, "population": p.configs["learner"].population,
+        "generations": generations, "steady": len(wall), "population": p.configs["learner"].population,
         "evaluator": f"{cfg.evaluator.name} -> {clock.get('chosen')}", "sim": p.names["sim"],
-        "morph": cfg.morph.get("legs", "?"), "loop_s": loop, "setup_s": total - loop,
-        "parts": parts, "outside_share": 1.0 - sim / loop,
-        "per_generation_s": loop / generations,
+        "loop_s": loop, "setup_s": total - loop, "first_generation_s": first,
+        "first_extra_s": first - float(np.median(wall)), "parts": parts, "wall_s": wall.sum(),
+        "outside_share": 1.0 - sim.sum() / wall.sum(), "per_generation_s": float(wall.mean()),
+        "sim_per_generation_s": float(sim.mean()), "outside_per_generation_s": float((wall - sim).mean()),
     }

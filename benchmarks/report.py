@@ -69,17 +69,19 @@ def scaling_rows(combo: dict) -> list[str]:
 def generation_table(g: dict) -> list[str]:
     lines = [
         f"Run: default config (quadruped, NEAT population {g['population']}, sim={g['sim']}, evaluator "
-        f"{g['evaluator']}), {g['generations']} generations through `run_experiment` "
-        f"(growth stages {g['first_stages']}).",
+        f"{g['evaluator']}, rerun recording on as by default), {g['generations']} generations through "
+        f"`run_experiment` (growth stages {g['first_stages']}). Shares are over the {g['steady']} steady "
+        f"generations after the first; the first took {g['first_extra_s']:.2f} s more (worker start, model "
+        "compile, the recorder's import).",
         "",
         "| part | s per generation | share |",
         "|---|---|---|",
     ]
     for name, s in g["parts"].items():
-        lines.append(f"| {name} | {s / g['generations']:.4f} | {s / g['loop_s']:.1%} |")
+        lines.append(f"| {name} | {s / g['steady']:.4f} | {s / g['wall_s']:.1%} |")
     share = g["outside_share"]
     lines += [
-        f"| **outside simulation** | {(g['loop_s'] * share) / g['generations']:.4f} | **{share:.1%}** "
+        f"| **outside simulation** | {g['outside_per_generation_s']:.4f} | **{share:.1%}** "
         f"({mark(share < TARGET_OUTSIDE)}, target < 5 %) |",
         "",
     ]
@@ -129,11 +131,11 @@ def render(results: dict) -> str:
         out += [
             "## Default run (`python -m morphdev`: quadruped, 50 x 300, MuJoCo)",
             "",
-            f"- projected from the loop above: {proj['from_loop_s']:.0f} s "
-            f"(setup {g['setup_s']:.1f} s + 300 x {g['per_generation_s']:.3f} s) -> {mark(proj['from_loop_s'] <= TARGET_DEFAULT_S)}",
-            f"- projected from the default evaluator's quadruped episodes/s at full growth "
-            f"({proj['eps']:.1f}/s, 15,000 episodes) plus the measured outside-simulation time: "
-            f"{proj['from_eps_s']:.0f} s -> {mark(proj['from_eps_s'] <= TARGET_DEFAULT_S)}",
+            f"- projected: {proj['projected_s']:.0f} s -> {mark(proj['projected_s'] <= TARGET_DEFAULT_S)}: setup "
+            f"{g['setup_s']:.1f} s + first-generation extra {g['first_extra_s']:.1f} s + 300 x outside simulation "
+            f"{g['outside_per_generation_s'] * 1000:.0f} ms + simulation: 60 growing generations at the measured "
+            f"{g['sim_per_generation_s']:.3f} s and 240 full-grown ones at the default evaluator's quadruped rate "
+            f"({proj['eps']:.1f} episodes/s above, {g['population'] / proj['eps']:.3f} s).",
         ]
         for line in results.get("default_run", []):
             out.append(f"- {line}")

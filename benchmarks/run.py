@@ -77,7 +77,7 @@ def bench_engine(engine: str, morphs: list[str], args, episode: EpisodeConfig) -
             for _ in range(args.repeats):
                 for name, (fn, _) in loops.items():
                     raw[name]["times"].append(rawmod.time_loop(fn, local, body, targets) / n)
-                raw["2 processes"]["times"].append(2.0 / rawmod.parallel(engine, episode, body, targets))
+                raw["2 processes"]["times"].append(1.0 / rawmod.parallel(engine, episode, body, targets))
                 for name, (ev, _) in evs.items():
                     raw_t, fitness[name] = time_evaluate(ev, body, cands)
                     fw[name]["times"].append(raw_t / n)
@@ -100,13 +100,15 @@ def bench_engine(engine: str, morphs: list[str], args, episode: EpisodeConfig) -
 
 
 def projection(results: dict, g: dict) -> dict:
-    """The default run's wall time: from the measured loop, and from episodes/s at full growth."""
-    out = {"from_loop_s": g["setup_s"] + 300 * g["per_generation_s"], "eps": float("nan"), "from_eps_s": float("nan")}
+    """The default run's wall time (300 generations, growth until 60) from the measurements."""
+    out = {"eps": float("nan"), "projected_s": float("nan")}
+    full = g["sim_per_generation_s"]  # if MuJoCo x quadruped was not measured
     for combo in results["combos"]:
         if combo["engine"] == "mujoco" and combo["morph"] == "quadruped" and combo["default"] in combo["framework"]:
-            eps = combo["framework"][combo["default"]]["eps"]
-            outside = g["loop_s"] * g["outside_share"] / g["generations"]
-            out.update(eps=eps, from_eps_s=g["setup_s"] + 15000 / eps + 300 * outside)
+            out["eps"] = combo["framework"][combo["default"]]["eps"]
+            full = g["population"] / out["eps"]
+    out["projected_s"] = (g["setup_s"] + g["first_extra_s"] + 300 * g["outside_per_generation_s"]
+                          + 60 * g["sim_per_generation_s"] + 240 * full)
     return out
 
 
@@ -121,6 +123,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--generations", type=int, default=None, help="generations of the loop breakdown (f)")
     parser.add_argument("--ray", action=argparse.BooleanOptionalAction, default=None, help="measure evaluator=ray")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--default-run", action="store_true",
+                        help="also time the real `python -m morphdev` (~2 min) into benchmarks/default_run.txt")
     parser.add_argument("--out", type=Path, default=Path(__file__).with_name("results.md"))
     args = parser.parse_args(argv)
     smoke = args.smoke
@@ -158,8 +162,12 @@ def main(argv: list[str] | None = None) -> None:
         "python": platform.python_version(), "versions": versions(args.engines),
         "load_before": before, "load_after": load(),
     }
+    results["notes"].append("What the misses come from and what stands in the way: docs/evaluators.md, "
+                            "'Measured here'.")
     if smoke:
         results["notes"].append("smoke mode: few episodes, one repeat, NEAT population 20; numbers are not meaningful")
+    if args.default_run:
+        time_default_run(Path(__file__).with_name("default_run.txt"))
     for line in default_run_notes():
         results.setdefault("default_run", []).append(line)
     text = render(results)
@@ -188,11 +196,35 @@ def versions(engines: list[str]) -> str:
     return ", ".join(out)
 
 
+def time_default_run(path: Path) -> None:
+    """Run ``python -m morphdev`` (the default run) in a temporary directory; note its times."""
+    import json
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory(prefix="morphdev-default-") as tmp:
+        before = load()
+        t0 = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "morphdev", f"hydra.run.dir={tmp}/run"],
+                              capture_output=True, text=True, timeout=3600)
+        wall = time.perf_counter() - t0
+        if proc.returncode != 0:
+            raise RuntimeError(f"python -m morphdev failed:\n{proc.stderr[-2000:]}")
+        summary = json.loads((Path(tmp) / "run" / "summary.json").read_text())
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    path.write_text(
+        f"`python -m morphdev` took {wall:.1f} s wall ({summary['wall_s']:.1f} s in the generation loop, "
+        f"{summary['evaluations']} episodes, final best {summary['final_best']:+.4f}); load average before "
+        f"{before}, after {load()}; peak RSS of a child so far {peak:.0f} MB "
+        f"(measured {time.strftime('%Y-%m-%d %H:%M')})\n")
+    print(path.read_text().strip(), flush=True)
+
+
 def default_run_notes() -> list[str]:
     """A measured real default run, if ``benchmarks/default_run.txt`` holds one (see docs)."""
     path = Path(__file__).with_name("default_run.txt")
     if not path.exists():
-        return ["real default run: not measured in this invocation (see docs/evaluators.md)"]
+        return ["real default run: not measured yet (`python -m benchmarks --default-run`)"]
     return [f"real default run: {line.strip()}" for line in path.read_text().splitlines() if line.strip()]
 
 
