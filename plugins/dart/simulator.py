@@ -52,7 +52,10 @@ def quaternion_wxyz(r: np.ndarray) -> np.ndarray:
 class DartSimulator(Simulator):
     """Backend ``sim=dart``: see the module docstring and docs/backends.md."""
 
-    native_batch = True  # simulate_batch(threads=N) steps N worlds in N threads
+    # simulate_batch(threads=N) can step N worlds in N threads, but the Python servo law
+    # between steps holds the GIL: 2 threads ran at 0.6-0.7x of one (benchmarks/results.md),
+    # so the default evaluator uses worker processes for DART instead.
+    native_batch = False
     #: Same controls after a reset give the same fitness within this (not bitwise).
     deterministic = 1e-9
 
@@ -96,7 +99,7 @@ class DartSimulator(Simulator):
         return np.asarray(cb.nodes[0].getWorldTransform().multiply(np.asarray(body.front, float)))
 
     def _episode(
-        self, body: Body, targets_at, on_control_step=None, on_physics_step=None
+        self, body: Body, targets_at, on_control_step=None, on_physics_step=None, cb=None
     ) -> tuple[np.ndarray, np.ndarray, bool]:
         """One episode; ``targets_at(k, obs)`` gives control step k's targets.
 
@@ -131,7 +134,9 @@ class DartSimulator(Simulator):
                     # Checked every step, before the next step's collision pass: ODE aborts
                     # the whole process (an assertion, not an exception) on huge AABBs.
                     # ``not <`` is also true for NaN.
-                    if not np.abs(q).max() < MAX_COORDINATE:
+                    # The root's translation (free-joint coordinates 3..5) is enough: every
+                    # link hangs from it within a leg's length.
+                    if not np.abs(q[3:6]).max() < MAX_COORDINATE:
                         return start, np.full(3, np.nan), True
                     if on_physics_step is not None:
                         on_physics_step(cb)
@@ -162,8 +167,9 @@ class DartSimulator(Simulator):
         start, end, unstable = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p, dtype=bool)
 
         def run(lane: "DartSimulator", rows: range) -> None:
+            cb = lane.compiled(body)  # once per batch: hashing body.key() per episode showed in profiles
             for i in rows:
-                start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k])
+                start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k], cb=cb)
 
         n = max(1, min(int(threads), p))
         if n == 1:
