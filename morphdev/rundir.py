@@ -18,8 +18,11 @@ def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     separators = None if indent is not None else (",", ":")
+    # json.dumps, not json.dump: only the one-shot encoder runs in C (json.dump streams through
+    # the pure-Python encoder, ~100 ms a generation for a NEAT checkpoint).
+    text = json.dumps(data, indent=indent, separators=separators, sort_keys=False, default=_plain)
     with open(tmp, "w") as fh:
-        json.dump(data, fh, indent=indent, separators=separators, sort_keys=False, default=_plain)
+        fh.write(text)
         fh.write("\n")
         fh.flush()
         os.fsync(fh.fileno())
