@@ -24,12 +24,14 @@ def hydra_app(cfg: DictConfig) -> float:
     """One run (or one job of a sweep) in Hydra's output directory."""
     from hydra.core.hydra_config import HydraConfig
 
+    from .cores import cap_workers, concurrent_jobs
     from .experiment import plan, run_experiment
 
     try:
         p = plan(cfg)
     except ConfigError as err:
         fail(str(err))
+    cap_workers(p.configs["evaluator"], concurrent_jobs(HydraConfig.get()))
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
         summary = run_experiment(p, run_dir, OmegaConf.to_container(cfg, resolve=True))
