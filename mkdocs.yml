@@ -26,4 +26,5 @@ nav:
   - The legged robots: morphology.md
   - Backends: backends.md
   - Learners: learners.md
+  - Evaluators and speed: evaluators.md
   - Reproducing the paper: study.md

@@ -13,7 +13,10 @@ from typing import Any
 
 def available_cores() -> int:
     """Cores this process may run on (its CPU affinity: taskset, SLURM, containers)."""
-    return max(1, len(os.sched_getaffinity(0)))
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # macOS, Windows: no affinity API
+        return max(1, os.cpu_count() or 1)
 
 
 def concurrent_jobs(hydra_cfg: Any) -> int:

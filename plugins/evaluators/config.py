@@ -5,20 +5,12 @@ is what a cluster scheduler or ``taskset`` gives it, not the machine's total.
 """
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
 from morphdev.config import bounded
+from morphdev.cores import available_cores
 
 START_METHODS = ("spawn", "forkserver")
-
-
-def available_cores() -> int:
-    """Cores this process may use (its CPU affinity), at least 1."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # macOS, Windows: no affinity API
-        return max(1, os.cpu_count() or 1)
 
 
 def resolve_workers(workers: int) -> int:
