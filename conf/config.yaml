@@ -16,7 +16,7 @@ progress: true
 # of every `every`-th generation (and of the last) is re-simulated with poses captured.
 record:
   name: rerun
-  every: 10
+  every: 5   # a default run's file: ~4 MB (quadruped), ~9 MB (octopod)
   file: recording.rrd
 
 # The episode, shared by every backend (spec/PAPER-PROTOCOL.md).

@@ -34,7 +34,8 @@ def hydra_app(cfg: DictConfig) -> float:
     cap_workers(p.configs["evaluator"], concurrent_jobs(HydraConfig.get()))
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     try:
-        summary = run_experiment(p, run_dir, OmegaConf.to_container(cfg, resolve=True))
+        choices = {k: v for k, v in HydraConfig.get().runtime.choices.items() if not k.startswith("hydra")}
+        summary = run_experiment(p, run_dir, OmegaConf.to_container(cfg, resolve=True), options=choices)
     except ConfigError as err:
         fail(str(err))
     if p.run.progress:

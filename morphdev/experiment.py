@@ -102,8 +102,11 @@ def seed_everything(seed: int) -> None:
     np.random.seed(seed % 2**32)
 
 
-def run_experiment(p: Plan, run_dir: Path, config: dict | None = None) -> dict:
+def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: dict | None = None) -> dict:
     """Run the plan's generations in ``run_dir``; return the summary.
+
+    ``config`` is the composed config (its fingerprint guards resume); ``options`` the config
+    group choices (``morph: quadruped``), stored in summary.json for readers.
 
     If ``run_dir`` holds a checkpoint of the same config, the run continues after its last
     finished generation (bit-identically); a finished run is left as it is.
@@ -191,7 +194,7 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None) -> dict:
     summary = {
         "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
         "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
-        "wall_s": round(time.perf_counter() - started, 3), "names": p.names,
+        "wall_s": round(time.perf_counter() - started, 3), "names": p.names, "options": dict(options or {}),
         "versions": _versions(spec, learner),
     }
     out.write_summary(summary)

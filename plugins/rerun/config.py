@@ -8,7 +8,7 @@ from morphdev.config import ConfigError, bounded
 
 @dataclass
 class RerunConfig:
-    every: int = bounded(10, ge=1, help="record the best individual's episode every K generations (and the last)")
+    every: int = bounded(5, ge=1, help="record the best individual's episode every K generations (and the last)")
     file: str = bounded("recording.rrd", help="file name inside the run directory")
 
     def check(self, prefix: str) -> None:
