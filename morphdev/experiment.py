@@ -146,6 +146,7 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
         print(f"morphdev: resuming {out.path} after generation {saved['generation']}", flush=True)
         for row in rows if recorder else ():
             recorder.generation(row)
+    out.write_history(rows)  # the header (and, on resume, the checkpoint's rows)
     started = time.perf_counter()
     last_saved = first - 1
     try:
@@ -172,7 +173,7 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
                 "wall_s": round(time.perf_counter() - t0, 3),
             }
             rows.append(row)
-            out.write_history(rows)
+            out.append_history(row)
             checkpoint.save(out.path, {
                 "fingerprint": fp, "generation": g, "learner": _learner_state(learner),
                 "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations, "best_ever": best_ever,

@@ -62,6 +62,15 @@ class RunDir:
                 writer.writerow({k: _fmt(row[k]) for k in HISTORY_FIELDS})
         os.replace(tmp, self.history)
 
+    def append_history(self, row: dict) -> None:
+        """Add one generation's row (after :meth:`write_history` started the file).
+
+        A torn last line after a crash is harmless: resume rewrites the file from the
+        checkpoint's rows before it appends again.
+        """
+        with open(self.history, "a", newline="") as fh:
+            csv.DictWriter(fh, fieldnames=HISTORY_FIELDS).writerow({k: _fmt(row[k]) for k in HISTORY_FIELDS})
+
     def read_history(self) -> list[dict]:
         if not self.history.exists():
             return []
