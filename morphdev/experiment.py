@@ -111,7 +111,6 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
     If ``run_dir`` holds a checkpoint of the same config, the run continues after its last
     finished generation (bit-identically); a finished run is left as it is.
     """
-    registry = get_registry()
     out = RunDir(run_dir)
     fp = checkpoint.fingerprint(config or {})
     saved = checkpoint.load(out.path)
@@ -123,18 +122,9 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
         if saved["learner"] is None:
             raise ConfigError(f"resume: learner {p.names['learner']} cannot restore its state; start a new run directory")
 
-    seed_everything(p.run.seed)
-    morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
-    growth = registry.entry("growth", p.names["growth"]).factory(p.configs["growth"])
-    first_body = morphology.body(growth.stage(0))
-    learner_entry = registry.entry("learner", p.names["learner"])
-    learner = learner_entry.factory(p.configs["learner"], n_inputs=N_INPUTS, n_outputs=first_body.n_controls, seed=p.run.seed)
-    spec = p.spec()
-    evaluator = registry.entry("evaluator", p.names["evaluator"]).factory(p.configs["evaluator"], spec=spec)
+    seed_everything(p.run.seed)  # before the parts: learners may draw while they start
+    morphology, growth, learner, evaluator, recorder = build_parts(p, out.path)
     hook = get_plugin_manager().hook
-    recorder = None
-    if "record" in p.names:
-        recorder = registry.entry("recorder", p.names["record"]).factory(p.configs["record"], run_dir=out.path, names=p.names)
 
     rows: list[dict] = []
     evaluations, best_ever, first = 0, -np.inf, 0
@@ -165,13 +155,8 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
                     "learner": p.names["learner"], "fitness": best_ever, "generation": g, "stage": stage,
                     "morph": p.names["morph"], "sim": p.names["sim"], "controller": learner.best(),
                 })
-            row = {
-                "generation": g, "stage": stage, "leg_length_m": float(morphology.growth_quantity(stage)),
-                "best": float(fit.max()), "best_ever": best_ever, "median": float(np.median(fit)),
-                "mean": float(np.mean(fit)), "q25": float(np.percentile(fit, 25)), "q75": float(np.percentile(fit, 75)),
-                "evaluations": evaluations, "unstable": int(result.unstable.sum()),
-                "wall_s": round(time.perf_counter() - t0, 3),
-            }
+            row = history_row(g, stage, morphology.growth_quantity(stage), result, best_ever, evaluations,
+                              time.perf_counter() - t0)
             rows.append(row)
             out.append_history(row)
             checkpoint.save(out.path, {
@@ -196,10 +181,37 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
         "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
         "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
         "wall_s": round(time.perf_counter() - started, 3), "names": p.names, "options": dict(options or {}),
-        "versions": _versions(spec, learner),
+        "versions": _versions(evaluator.spec, learner),
     }
     out.write_summary(summary)
     return summary
+
+
+def build_parts(p: Plan, run_dir: Path) -> tuple:
+    """The run's morphology, growth schedule, learner, evaluator and recorder (or None)."""
+    registry = get_registry()
+
+    def make(kind: str, group: str, **kwargs):
+        return registry.entry(kind, p.names[group]).factory(p.configs[group], **kwargs)
+
+    morphology = make("morphology", "morph")
+    growth = make("growth", "growth")
+    n_outputs = morphology.body(growth.stage(0)).n_controls
+    learner = make("learner", "learner", n_inputs=N_INPUTS, n_outputs=n_outputs, seed=p.run.seed)
+    evaluator = make("evaluator", "evaluator", spec=p.spec())
+    recorder = make("recorder", "record", run_dir=run_dir, names=p.names) if "record" in p.names else None
+    return morphology, growth, learner, evaluator, recorder
+
+
+def history_row(g: int, stage: float, grown: float, result, best_ever: float, evaluations: int, wall: float) -> dict:
+    """One generation's row of history.csv (fitness statistics over the population)."""
+    fit = result.fitness
+    return {
+        "generation": g, "stage": stage, "leg_length_m": float(grown),
+        "best": float(fit.max()), "best_ever": best_ever, "median": float(np.median(fit)),
+        "mean": float(np.mean(fit)), "q25": float(np.percentile(fit, 25)), "q75": float(np.percentile(fit, 75)),
+        "evaluations": evaluations, "unstable": int(result.unstable.sum()), "wall_s": round(wall, 3),
+    }
 
 
 def _record(recorder, evaluator, body, result, row: dict, last: bool) -> None:
