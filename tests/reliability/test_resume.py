@@ -99,10 +99,15 @@ def test_corrupted_checkpoint_is_refused_in_one_line(tmp_path):
     assert len(lines) == 1 and "corrupted" in lines[0] and "Traceback" not in out.stderr
 
 
-def test_blown_up_episodes_get_the_worst_fitness_and_are_counted(tmp_path):
-    # A travel limit below any motion marks every episode as blown up, through the real engine.
+@pytest.mark.parametrize("blow_up", [
+    # Real NaN physics: stiff, barely damped contacts under RK4 explode within a fraction of a second.
+    ("sim.integrator=rk4", "sim.contact_timeconst=1e-5", "sim.contact_dampratio=0.01"),
+    # A travel limit below any motion: the core's own "flew away" rule.
+    ("episode.max_travel=1e-9",),
+], ids=["nan-physics", "travel-limit"])
+def test_blown_up_episodes_get_the_worst_fitness_and_are_counted(tmp_path, blow_up):
     run = tmp_path / "run"
-    out = run_cli("generations=2", "learner.population=5", "record=false", "episode.max_travel=1e-9",
+    out = run_cli("generations=2", "learner.population=5", "record=false", *blow_up,
                   f"hydra.run.dir={run}", cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     rows = [line.split(",") for line in (run / "history.csv").read_text().splitlines()]
