@@ -20,6 +20,7 @@ from __future__ import annotations
 import dataclasses
 import pickle
 import signal
+import sys
 import time
 import weakref
 from dataclasses import dataclass
@@ -247,6 +248,9 @@ class PoolEvaluator(Evaluator):
                 raise WorkerFailed(
                     f"{self._label(i, pid)} {why} while running episodes {a}..{b - 1}; it was "
                     f"restarted {self.config.retries} time(s) for this slice; giving up")
+            # Said on stderr: a user should know a worker died, even when the retry saves the run.
+            print(f"morphdev: {self._label(i, pid)} {why}; restarting it for episodes {a}..{b - 1}",
+                  file=sys.stderr, flush=True)
             self._kill(i)
             try:
                 self._start([i])

@@ -1,0 +1,27 @@
+"""A pool worker killed mid-run: the evaluator restarts it, the run's results do not change."""
+import signal
+import time
+
+import psutil
+
+from tests.conftest import run_cli
+from tests.reliability.test_resume import history, start, wait_for_generation
+
+ARGS = ["evaluator=pool", "evaluator.workers=2", "generations=6", "learner.population=8", "seed=4", "record=false"]
+
+
+def test_run_survives_a_killed_worker_with_identical_results(tmp_path):
+    straight = tmp_path / "straight"
+    assert run_cli(*ARGS, f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
+    run = tmp_path / "run"
+    proc = start([*ARGS, f"hydra.run.dir={run}"], tmp_path)
+    wait_for_generation(proc, 1)
+    workers = [c for c in psutil.Process(proc.pid).children(recursive=True) if "spawn_main" in " ".join(c.cmdline())]
+    assert workers, "the pool evaluator started no worker process"
+    workers[0].send_signal(signal.SIGKILL)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err[-2000:]
+    assert "restarting it" in err  # the user is told
+    assert history(run) == history(straight)
+    time.sleep(0.5)
+    assert not [p for p in psutil.process_iter(["cmdline"]) if str(run) in " ".join(p.info["cmdline"] or [])]
