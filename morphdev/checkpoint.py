@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import json
 import random
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -32,13 +33,21 @@ def fingerprint(config: dict) -> str:
 
 
 def rng_state() -> dict:
-    """Python's and numpy's global generator states as JSON data."""
+    """Python's, numpy's and (if a plugin loaded it) torch's global generator states, as JSON.
+
+    torch is never imported here (the core stays engine- and library-free); a plugin that
+    uses it has imported it already.
+    """
     version, internal, gauss = random.getstate()
     name, keys, pos, has_gauss, cached = np.random.get_state()
-    return {
+    state = {
         "python": [version, list(internal), gauss],
         "numpy": [name, keys.tolist(), int(pos), int(has_gauss), float(cached)],
     }
+    torch = sys.modules.get("torch")
+    if torch is not None:
+        state["torch"] = torch.get_rng_state().tolist()
+    return state
 
 
 def set_rng_state(state: dict) -> None:
@@ -46,6 +55,9 @@ def set_rng_state(state: dict) -> None:
     random.setstate((version, tuple(internal), gauss))
     name, keys, pos, has_gauss, cached = state["numpy"]
     np.random.set_state((name, np.array(keys, dtype=np.uint32), pos, has_gauss, cached))
+    torch = sys.modules.get("torch")
+    if torch is not None and "torch" in state:
+        torch.set_rng_state(torch.tensor(state["torch"], dtype=torch.uint8))
 
 
 def save(run_dir: Path, data: dict) -> None:
