@@ -46,6 +46,12 @@ CASES = [
     (["resume=/nonexistent/run"], "resume=/nonexistent/run"),
     (["hydra.run.dir=/proc/morphdev-unwritable/run"], "/proc/morphdev-unwritable/run"),
     (["seed="], "seed"),
+    (["learner.conn_add_prob=1.5"], "learner.conn_add_prob=1.5"),
+    (["learner.node_delete_prob=-0.1"], "learner.node_delete_prob=-0.1"),
+    (["learner=multineat", "learner.mutate_add_link_prob=2"], "learner.mutate_add_link_prob=2"),
+    (["learner=cmaes", "learner.sigma=0"], "learner.sigma=0"),
+    (["sim=pybullet", "sim.nosuchkey=1"], "nosuchkey"),
+    (["record.every=0"], "record.every=0"),
 ]
 
 
