@@ -1,0 +1,19 @@
+"""The committed study report regenerates from its committed CSV (docs/results/)."""
+from pathlib import Path
+
+import pytest
+
+from morphdev.analyze import main as analyze_main
+
+RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
+STUDIES = sorted(p.parent for p in RESULTS.glob("*/runs.csv"))
+
+
+@pytest.mark.parametrize("study", STUDIES, ids=[s.name for s in STUDIES])
+def test_report_regenerates_from_runs_csv(study, tmp_path):
+    written = analyze_main([str(study / "runs.csv"), "--out", str(tmp_path)])
+    assert tmp_path / "report.md" in written
+    for name in ("report.md", "stats.csv", "claims.csv", "end_of_development.csv"):
+        assert (tmp_path / name).read_text() == (study / name).read_text(), name
+    for figure in study.glob("*.png"):
+        assert (tmp_path / figure.name).stat().st_size > 0
