@@ -63,17 +63,23 @@ class RerunRecorder(Recorder):
         sizes = {link.name: np.asarray(link.size) / 2 for link in body.links}
         half = np.array([sizes[name] for name in trajectory.link_names])
         colours = [_colour(name) for name in trajectory.link_names]
+        frames, links = trajectory.positions.shape[:2]
         # rerun wants quaternions as (x, y, z, w); the trajectory stores (w, x, y, z).
-        quats = trajectory.quaternions[..., [1, 2, 3, 0]]
-        for t, time_s in enumerate(trajectory.times):
-            self.rec.reset_time()
-            self.rec.set_time("generation", sequence=generation)
-            self.rec.set_time("sim_time", duration=float(time_s))
-            boxes = rr.Boxes3D(centers=trajectory.positions[t], half_sizes=half, quaternions=quats[t],
-                               colors=colours, fill_mode="solid")
-            self.rec.log("episode/links", boxes)
-            self.rec.log(f"episodes/g{generation:04d}/links", boxes)
-            self.rec.log("episode/front_path", rr.LineStrips3D([trajectory.front[: t + 1]], colors=[(20, 160, 60)]))
+        quats = trajectory.quaternions[..., [1, 2, 3, 0]].reshape(-1, 4)
+        # The whole episode in one columnar send per entity (one row per control step):
+        # ~10x cheaper than a log call per frame, and the same rows in the file.
+        indexes = [rr.TimeColumn("generation", sequence=np.full(frames, generation)),
+                   rr.TimeColumn("sim_time", duration=np.asarray(trajectory.times, dtype=float))]
+        boxes = rr.Boxes3D.columns(
+            centers=trajectory.positions.reshape(-1, 3), half_sizes=np.tile(half, (frames, 1)), quaternions=quats,
+            colors=np.tile(np.asarray(colours, dtype=np.uint8), (frames, 1)),
+            fill_mode=np.full(frames * links, rr.components.FillMode.Solid),
+        ).partition(np.full(frames, links))
+        self.rec.send_columns("episode/links", indexes=indexes, columns=boxes)
+        self.rec.send_columns(f"episodes/g{generation:04d}/links", indexes=indexes, columns=boxes)
+        paths = rr.LineStrips3D.columns(strips=[trajectory.front[: t + 1] for t in range(frames)],
+                                        colors=np.tile(np.array([[20, 160, 60]], dtype=np.uint8), (frames, 1)))
+        self.rec.send_columns("episode/front_path", indexes=indexes, columns=paths)
 
     def close(self) -> None:
         self.rec.flush()
