@@ -75,10 +75,10 @@ class Evaluator(ABC):
     def simulate_closed_loop(self, body: Body, candidates: Candidates) -> BatchResult:
         """Closed-loop episodes, one at a time in this process (the correct, slow path)."""
         sim = self.local_simulator()
+        lo, hi = body.control_ranges()
         parts = []
         for i in range(candidates.size):
             policy = candidates.policy(i)
-            lo, hi = body.control_ranges()
 
             def targets(k: int, obs: np.ndarray, policy=policy) -> np.ndarray:
                 x = np.concatenate([self.inputs[k], obs])

@@ -30,12 +30,12 @@ def compose_run_config(run_dir: Path, overrides: list[str]):
         previous = yaml.safe_load(saved.read_text()) or []
     except (OSError, ValueError) as err:
         fail(f"{run_dir}: cannot read {saved} ({type(err).__name__}); is it a morphdev run directory?")
-    extra = [o for o in searchpath_override([]) if o.startswith("hydra.")]
+    searchpath_override([])  # plugins' config dirs, registered as a Hydra search-path plugin
     GlobalHydra.instance().clear()
     try:
         with initialize_config_module(config_module=CONFIG_MODULE, version_base="1.3"):
             try:
-                return compose(config_name="config", overrides=[*previous, *overrides, *extra])
+                return compose(config_name="config", overrides=[*previous, *overrides])
             except Exception as err:
                 fail(str(err).strip().splitlines()[0])
     finally:
