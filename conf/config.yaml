@@ -28,7 +28,7 @@ episode:
   input_frequency: 1.0
   input_time: step   # step: sin(k) at control step k (authors' code); seconds: sin(t)
   bias: 1.0
-  fitness: forward   # forward: +x displacement of the front; distance: horizontal distance
+  fitness: head_x    # head_x: the head's final x (authors' code, 0.16 m start included); forward: +x displacement; distance: horizontal distance
   unstable_fitness: -10.0
   max_travel: 50.0
 

@@ -34,6 +34,8 @@ class Joint:
     upper: float  # rad or m
     max_effort: float  # N m (revolute) or N (prismatic): the servo's cap
     role: Literal["control", "growth"] = "control"
+    #: The servo's velocity cap (rad/s or m/s); the V-REP servo law clips to it.
+    max_velocity: float = float("inf")
 
 
 @dataclass(frozen=True)
@@ -47,6 +49,19 @@ class Link:
     center: Vec3
     mass: float
     joint: Joint | None = None
+    #: Principal moments of inertia (kg m^2) about the box centre, along the link's axes;
+    #: None means a solid box of ``mass`` and ``size``.
+    inertia: Vec3 | None = None
+
+    def box_inertia(self) -> Vec3:
+        """The moments of a solid box of this link's mass and size (kg m^2)."""
+        x, y, z = self.size
+        m = self.mass / 12.0
+        return (m * (y * y + z * z), m * (x * x + z * z), m * (x * x + y * y))
+
+    def principal_inertia(self) -> Vec3:
+        """``inertia`` if given, else the solid box's moments."""
+        return self.inertia if self.inertia is not None else self.box_inertia()
 
 
 @dataclass(frozen=True)
@@ -55,7 +70,10 @@ class Body:
 
     ``links`` lists parents before children; ``links[0]`` is the root. ``front`` is the point
     whose forward displacement is the fitness, in the root frame. ``start_height`` is the
-    root's start z (already raised by the growth extension).
+    root's start z (already raised by the growth extension). ``front_x0`` is the front
+    point's start x in the robot's own world frame (the authors' scenes put the head at
+    x = 0.16 m for every robot): fitness ``head_x`` is ``front_x0`` plus the forward
+    displacement. Backends always start the root at x = y = 0.
     """
 
     name: str
@@ -65,6 +83,7 @@ class Body:
     front: Vec3
     stage: float = 0.0
     friction: float = 1.0
+    front_x0: float = 0.0
     params: dict = field(default_factory=dict, compare=False, hash=False)
 
     @property
@@ -116,4 +135,4 @@ class Body:
 
     def key(self) -> tuple:
         """A hashable identity: backends cache compiled models by it."""
-        return (self.name, self.links, self.start_height, self.extension, self.front, self.friction)
+        return (self.name, self.links, self.start_height, self.extension, self.front, self.friction, self.front_x0)

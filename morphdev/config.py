@@ -14,7 +14,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from .episode import EpisodeConfig
+from .episode import FITNESSES, EpisodeConfig
 
 
 class ConfigError(ValueError):
@@ -123,5 +123,5 @@ class RunConfig:
             )
         if ep.input_time not in ("step", "seconds"):
             raise ConfigError(f"episode.input_time={ep.input_time}: choose one of: step, seconds")
-        if ep.fitness not in ("forward", "distance"):
-            raise ConfigError(f"episode.fitness={ep.fitness}: choose one of: forward, distance")
+        if ep.fitness not in FITNESSES:
+            raise ConfigError(f"episode.fitness={ep.fitness}: choose one of: {', '.join(FITNESSES)}")

@@ -2,7 +2,7 @@
 
 Defaults follow the authors' code (spec/PAPER-PROTOCOL.md): 30 control steps of 100 ms,
 5 ms physics steps (600 an episode), input 2.0 * sin(1.0 * k) at control step k plus a
-constant bias of 1.0; fitness is the forward (+x) displacement of the body's front.
+constant bias of 1.0; fitness is the head's final x (its start offset included).
 """
 from __future__ import annotations
 
@@ -24,8 +24,10 @@ class EpisodeConfig:
     # "seconds": it is the time in seconds (the paper's text).
     input_time: str = "step"
     bias: float = 1.0
-    # "forward": +x displacement of the front point; "distance": its horizontal distance.
-    fitness: str = "forward"
+    # "head_x": the front point's final x in the robot's own frame (the authors' code: the
+    # head's world x, its 0.16 m start offset included); "forward": its +x displacement;
+    # "distance": its horizontal distance.
+    fitness: str = "head_x"
     # Given to an episode whose physics blew up (NaN, flew away): below any reachable score.
     unstable_fitness: float = -10.0
     # A body farther than this from its start (m) counts as blown up.
@@ -53,10 +55,16 @@ def open_loop_inputs(ep: EpisodeConfig) -> np.ndarray:
     return np.stack([sine, np.full_like(sine, ep.bias)], axis=1)
 
 
+FITNESSES = ("head_x", "forward", "distance")
+
+
 def fitness_from(
-    start: np.ndarray, end: np.ndarray, unstable: np.ndarray, ep: EpisodeConfig
+    start: np.ndarray, end: np.ndarray, unstable: np.ndarray, ep: EpisodeConfig, front_x0: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
     """Fitness of a batch of episodes from the front point's start and end positions [P, 3].
+
+    ``front_x0`` is the front point's start x in the robot's own frame (``Body.front_x0``);
+    only ``head_x`` uses it.
 
     Returns (fitness [P], unstable [P]). Unstable episodes (flagged by the backend, non-finite,
     or farther than ``ep.max_travel``) get ``ep.unstable_fitness``.
@@ -64,7 +72,9 @@ def fitness_from(
     start = np.asarray(start, dtype=float)
     end = np.asarray(end, dtype=float)
     delta = end - start
-    if ep.fitness == "forward":
+    if ep.fitness == "head_x":
+        fit = front_x0 + delta[:, 0]
+    elif ep.fitness == "forward":
         fit = delta[:, 0]
     else:
         fit = np.hypot(delta[:, 0], delta[:, 1])

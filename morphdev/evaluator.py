@@ -65,7 +65,8 @@ class Evaluator(ABC):
             raw = self.simulate(body, targets)
         else:
             raw = self.simulate_closed_loop(body, candidates)
-        fitness, unstable = fitness_from(raw.front_start, raw.front_end, raw.unstable, self.episode)
+        fitness, unstable = fitness_from(
+            raw.front_start, raw.front_end, raw.unstable, self.episode, body.front_x0)
         return Evaluation(fitness=fitness, unstable=unstable, raw=raw, targets=targets)
 
     @abstractmethod
