@@ -1,20 +1,32 @@
 # @package _global_
-# The paper's whole design: 3 morphologies x 7 growth settings x 30 seeds = 630 runs of
-# 300 generations (PAPER-PROTOCOL.md). A sweep by itself (hydra.mode: MULTIRUN), so `-m`
-# may be given or left out:
+# The paper's setup, as close as morphdev gets to the authors' (docs/study.md lists what is
+# left): the scenes' robots (morph.layout=scene), the V-REP servo (sim.servo=vrep), MultiNEAT
+# with every one of the authors' parameters (learner=multineat) and the head's final x as
+# the fitness (episode.fitness=head_x). The sweep is the paper's whole design:
+# 3 morphologies x 7 growth settings x 30 seeds = 630 runs of 300 generations. A sweep by
+# itself (hydra.mode: MULTIRUN), so `-m` may be given or left out:
 #
 #   python -m morphdev -m +experiment=paper                          # one job after another
 #   python -m morphdev -m +experiment=paper hydra/launcher=joblib    # one job per core
 #   python -m morphdev -m +experiment=paper hydra/launcher=slurm     # SLURM array
 #   python -m morphdev.analyze multirun/<date>/<time>                # figures, tests, report
 #
-# growth.until=0 is the reference (linear growth with until 0 is the full body from
-# generation 0, the same as growth=none). Each job uses one core (evaluator.workers: 1) so
-# that parallel jobs never oversubscribe the machine; see docs/study.md.
+# Any of the four choices can be undone beside it (learner=neat, sim.servo=pd,
+# morph.layout=compact, episode.fitness=forward), and a command-line sweep of a key replaces
+# the preset's. growth.until=0 is the reference (linear growth with until 0 is the full
+# body from generation 0, the same as growth=none). Each job uses one core
+# (evaluator.workers: 1) so that parallel jobs never oversubscribe the machine.
 defaults:
   - override /growth: linear
+  - override /learner: multineat
   - override /evaluator: auto   # MuJoCo: batched (mujoco.rollout) on workers threads
 
+morph:
+  layout: scene
+sim:
+  servo: vrep
+episode:
+  fitness: head_x
 generations: 300
 evaluator:
   workers: 1   # one core per job; jobs x workers <= cores (docs/study.md)

@@ -1,6 +1,12 @@
 # The MuJoCo backend (mujoco-core); every key is documented in docs/backends.md ("MuJoCo").
 name: mujoco
-# Revolute position servos (the learner's joints), capped at the joint's 2.5 N m.
+# The joint servo: vrep (the authors' V-REP law: v = clip(servo_p * e / dt, +-v_max), at most
+# the joint's max effort) or pd (the position servo below). See docs/backends.md.
+servo: vrep
+servo_p: 0.1
+vrep_revolute_gain: 5.0      # N m s / rad: how hard the motor drives to the commanded velocity
+vrep_prismatic_gain: 5000.0  # N s / m
+# servo=pd: revolute position servos (the learner's joints), capped at the joint's 2.5 N m.
 revolute_kp: 5.0
 revolute_kv: 0.2
 revolute_armature: 0.0

@@ -1,12 +1,25 @@
 """Compile an engine-neutral :class:`~morphdev.body.Body` into a MuJoCo model with ``MjSpec``.
 
 One MuJoCo body per link (frames axis-aligned, as the Body promises), one box geom each with
-the link's mass (MuJoCo derives the box's inertia from the geom), a free joint on the root,
-a hinge or slide joint per Joint with a position servo capped at the joint's ``max_effort``,
-a ground plane, and a site at ``body.front`` (the fitness point).
+the link's mass (MuJoCo derives a solid box's inertia from the geom, or the link's explicit
+``inertia`` is given to the body), a free joint on the root, a hinge or slide joint per Joint
+with its servo (below), a ground plane, and a site at ``body.front`` (the fitness point).
+
+Servos (``config.servo``):
+
+- ``vrep``, the authors' V-REP law: each physics step the motor is asked for the velocity
+  v = clip(P e / dt, +-v_max) (e the position error) and reaches it with at most the joint's
+  ``max_effort``. MuJoCo has no clip inside an actuator, so the law is built from parts it
+  has: a position actuator with gain k P / dt and no damping whose force range is
+  +-k v_max gives k clip(P e / dt, +-v_max); a second, damping-only actuator gives -k qdot;
+  their sum is k (clip(P e / dt, +-v_max) - qdot), a stiff velocity servo of gain k (N m s
+  per rad), and the joint's ``actfrcrange`` caps that sum at ``max_effort``. The velocity
+  term is integrated implicitly (``implicitfast``/``discrete``), so k can be stiff.
+- ``pd``: a position servo kp e - kv qdot capped at ``max_effort`` (morphdev's earlier servo).
 
 Actuator order: the controlled joints first, in ``body.controlled`` order (so ``ctrl[:A]``
-are the learner's targets), then the growth joints (held at ``body.extension``).
+are the learner's targets), then the growth joints (held at ``body.extension``), then (V-REP
+servo only) one damping actuator per joint, whose ctrl is unused.
 """
 from __future__ import annotations
 
@@ -54,6 +67,9 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
     spec = mujoco.MjSpec()
     spec.modelname = body.name
     spec.compiler.degree = False  # the Body gives radians; MjSpec defaults to degrees, as MJCF does
+    # The authors' scenes store inertias that no rigid body can have (A + B < C); MuJoCo
+    # refuses them, so such a link gets the mean of its three moments on every axis.
+    spec.compiler.balanceinertia = True
     spec.option.timestep = timestep
     spec.option.integrator = _INTEGRATORS[config.integrator]
     spec.option.iterations = config.solver_iterations
@@ -83,28 +99,67 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
                 armature=config.revolute_armature if revolute else config.prismatic_armature,
             )
         bodies[link.name] = mj_body
-        mj_body.add_geom(
+        geom = mj_body.add_geom(
             name=f"{link.name}_box", type=mujoco.mjtGeom.mjGEOM_BOX,
             size=[s / 2 for s in link.size], pos=list(link.center), mass=link.mass,
             contype=ROBOT_CONTYPE, conaffinity=ROBOT_CONAFFINITY, friction=friction, solref=solref,
         )
+        if link.inertia is not None:
+            # An explicit inertial replaces the geom's (compiler.inertiafromgeom is "auto").
+            mj_body.explicitinertial = True
+            mj_body.mass = link.mass
+            mj_body.ipos = list(link.center)
+            mj_body.inertia = list(link.inertia)
+            geom.mass = 0.0
     bodies[body.root.name].add_site(name="front", pos=list(body.front), size=[0.005, 0.005, 0.005])
 
     controlled = [j for _, j in body.joints if j.role == "control"]
     growth = [j for _, j in body.joints if j.role != "control"]
-    for j in controlled + growth:
+    if config.servo == "vrep":
+        _vrep_servos(spec, controlled + growth, config, timestep)
+    else:
+        _pd_servos(spec, controlled + growth, config)
+    return spec
+
+
+def _target_actuator(spec: mujoco.MjSpec, j) -> mujoco.MjsActuator:
+    act = spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    # Targets outside the joint's range are clamped, as a real servo's setpoint would be.
+    act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    act.ctrlrange = [j.lower, j.upper]
+    return act
+
+
+def _pd_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig) -> None:
+    for j in joints:
         revolute = j.kind == "revolute"
-        act = spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act = _target_actuator(spec, j)
         act.set_to_position(
             kp=config.revolute_kp if revolute else config.prismatic_kp,
             kv=config.revolute_kv if revolute else config.prismatic_kv,
         )
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-j.max_effort, j.max_effort]
-        # Targets outside the joint's range are clamped, as a real servo's setpoint would be.
-        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.ctrlrange = [j.lower, j.upper]
-    return spec
+
+
+def _vrep_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig, timestep: float) -> None:
+    gains = {}
+    for j in joints:
+        k = config.vrep_revolute_gain if j.kind == "revolute" else config.vrep_prismatic_gain
+        gains[j.name] = k
+        act = _target_actuator(spec, j)
+        act.set_to_position(kp=k * config.servo_p / timestep, kv=0.0)
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-k * j.max_velocity, k * j.max_velocity]
+        joint = spec.joint(j.name)
+        joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        joint.actfrcrange = [-j.max_effort, j.max_effort]
+    for j in joints:
+        damper = spec.add_actuator(name=f"{j.name}_damping", target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        damper.gaintype = mujoco.mjtGain.mjGAIN_FIXED
+        damper.gainprm[0] = 0.0
+        damper.biastype = mujoco.mjtBias.mjBIAS_AFFINE
+        damper.biasprm[:3] = [0.0, 0.0, -gains[j.name]]
 
 
 def compile_body(body: Body, config: MujocoConfig, timestep: float) -> Compiled:
@@ -118,7 +173,7 @@ def compile_body(body: Body, config: MujocoConfig, timestep: float) -> Compiled:
     qpos[root_qpos : root_qpos + 7] = [0.0, 0.0, body.start_height, 1.0, 0.0, 0.0, 0.0]
     qpos[growth_qpos] = body.extension
     ctrl = np.zeros(model.nu)
-    ctrl[body.n_controls :] = body.extension
+    ctrl[body.n_controls : body.n_controls + len(body.growth_joints)] = body.extension
     return Compiled(
         model=model,
         root_qpos=root_qpos,

@@ -270,7 +270,7 @@ class MujocoSimulator(Simulator):
         aid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, joint_name)
         if jid < 0 or aid < 0:
             raise KeyError(f"{joint_name}: no such actuated joint in {body.name}")
-        adr = m.jnt_qposadr[jid]
+        adr, dof = m.jnt_qposadr[jid], m.jnt_dofadr[jid]
         n = self.episode.physics_steps
         times, positions, efforts = np.empty(n), np.empty(n), np.empty(n)
         self.reset_data(c, d)
@@ -278,8 +278,9 @@ class MujocoSimulator(Simulator):
         for i in range(n):
             d.ctrl[:a] = targets[i // self.episode.substeps]
             mujoco.mj_step(m, d)
-            # actuator_force was computed in this step, from the state before integration.
-            times[i], positions[i], efforts[i] = d.time, d.qpos[adr], d.actuator_force[aid]
+            # qfrc_actuator (every actuator on the joint, after the joint's actfrcrange) was
+            # computed in this step, from the state before integration.
+            times[i], positions[i], efforts[i] = d.time, d.qpos[adr], d.qfrc_actuator[dof]
         return JointProbe(times=times, positions=positions, efforts=efforts)
 
     def model_mass(self, body: Body) -> float:
