@@ -43,16 +43,9 @@ def random_targets(body, n: int, seed: int = 0, steps: int = 30) -> np.ndarray:
 
 def trot(body, steps: int = 30, period: float = 6.0, amplitude: float = 0.6, direction: float = 1.0) -> np.ndarray:
     """Diagonal legs in phase; a foot pushes backwards on the ground and is lifted going forward."""
-    k = np.arange(steps)
-    out = np.zeros((steps, body.n_controls))
-    for a, joint in enumerate(body.controlled):
-        leg, kind = joint.name.split("_")
-        theta = 2 * np.pi * k / period + np.pi * ((int(leg[3]) + (leg[4] == "r")) % 2)
-        if kind == "swing":  # positive swing moves the foot backwards
-            out[:, a] = direction * amplitude * np.sin(theta)
-        else:  # lift while the swing angle decreases (the foot travels forward)
-            out[:, a] = amplitude * np.clip(-np.cos(theta), 0.0, None)
-    return out
+    from morphdev.testing.gaits import trot as gait
+
+    return gait(body, steps, period=period, swing=amplitude, lift=amplitude, direction=direction)
 
 
 def test_registered_config_and_yaml_match():
@@ -81,18 +74,40 @@ def test_compiled_mass_and_start_pose(sim, legs):
     assert sim.model_mass(body) == pytest.approx(body.total_mass, abs=1e-12)
     c = sim.compiled(body)
     assert sim.compiled(body) is c  # cached by body.key()
-    assert c.model.nu == body.n_controls + len(body.growth_joints)
+    joints = body.n_controls + len(body.growth_joints)
+    assert c.model.nu == 2 * joints  # V-REP servo: a target actuator and a damper per joint
     d = mujoco.MjData(c.model)
     sim.reset_data(c, d)
     assert d.qpos[c.root_qpos + 2] == body.start_height
     assert np.all(d.qpos[c.growth_qpos] == body.extension)
-    assert np.all(d.ctrl[body.n_controls:] == body.extension)
-    # each box's inertia is the box's own: diag(m/12 (b^2 + c^2), ...) about its centre
+    assert np.all(d.ctrl[body.n_controls:joints] == body.extension)
+    # The scenes' inertia violates A + B >= C; MuJoCo balances it to the mean of the three.
+    link = body.link("leg0l_tibia")
+    bid = c.link_bodies[[li.name for li in body.links].index(link.name)]
+    assert np.allclose(c.model.body_inertia[bid], np.mean(link.inertia))
+
+
+def test_box_inertia_is_the_solid_box(sim):
+    body = get_registry().build("morphology", "legged", {"legs": 4, "inertia": "box"}).body(0.5)
+    c = sim.compiled(body)
     link = body.link("leg0l_tibia")
     w, t, length = link.size
     bid = c.link_bodies[[li.name for li in body.links].index(link.name)]
     expect = link.mass / 12 * np.array([t**2 + length**2, w**2 + length**2, w**2 + t**2])
     assert np.allclose(np.sort(c.model.body_inertia[bid]), np.sort(expect))
+    assert c.model.nu == 2 * (body.n_controls + len(body.growth_joints))
+
+
+def test_explicit_physical_inertia_is_kept_exactly(sim):
+    import dataclasses
+
+    body = morphology(4).body(0.0)
+    links = list(body.links)
+    i = [li.name for li in links].index("leg0l_femur")
+    links[i] = dataclasses.replace(links[i], inertia=(3e-4, 2e-4, 1.5e-4))
+    body = dataclasses.replace(body, links=tuple(links))
+    c = sim.compiled(body)
+    assert np.allclose(c.model.body_inertia[c.link_bodies[i]], (3e-4, 2e-4, 1.5e-4))
 
 
 @pytest.mark.parametrize("name", LEGS)
@@ -126,12 +141,15 @@ def test_45_degree_step_and_effort_caps(sim, kind):
     c = sim.compiled(body)
     d = mujoco.MjData(c.model)
     sim.reset_data(c, d)
-    caps = np.array([j.max_effort for j in body.controlled] + [j.max_effort for j in body.growth_joints])
+    joints = body.controlled + body.growth_joints
+    caps = np.array([j.max_effort for j in joints])
+    dofs = [c.model.jnt_dofadr[mujoco.mj_name2id(c.model, mujoco.mjtObj.mjOBJ_JOINT, j.name)] for j in joints]
     for row in random_targets(body, 1, seed=3)[0]:
         d.ctrl[: body.n_controls] = row
         for _ in range(sim.episode.substeps):
             mujoco.mj_step(c.model, d)
-            assert np.all(np.abs(d.actuator_force) <= caps + 1e-9)
+            # the joint's total actuator force (target actuator + damper, after actfrcrange)
+            assert np.all(np.abs(d.qfrc_actuator[dofs]) <= caps + 1e-9)
 
 
 def test_same_controls_twice_bitwise(sim):
@@ -182,9 +200,11 @@ def test_trot_walks_forward(sim):
     fitness, unstable = fitness_from(raw.front_start, raw.front_end, raw.unstable, sim.episode)
     assert not unstable.any()
     forward, backward, still = fitness
-    assert forward > 0.3 and backward < -0.3  # measured ~0.58 and ~-0.58 m in 3 s
+    assert forward > 0.3 and backward < -0.3  # measured ~0.42 and ~-0.43 m in 3 s
     assert abs(still) < 0.01
-    assert abs(raw.front_end[0, 1] - raw.front_start[0, 1]) < 0.1  # and roughly straight
+    # roughly straight: the scenes' lift axes are not mirrored (-x on every leg), so one
+    # lift target moves a right foot outward and a left foot inward: it drifts ~0.17 m
+    assert abs(raw.front_end[0, 1] - raw.front_start[0, 1]) < 0.25
 
 
 @pytest.mark.parametrize("path", ["rollout", "batch", "python"])

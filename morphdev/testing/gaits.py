@@ -1,7 +1,8 @@
 """Fixed open-loop gaits for the legged family (joint names ``leg<i><l|r>_<swing|lift>``).
 
-Conventions of the legged morphology: a positive swing target moves a foot backwards, any
-lift away from 0 raises the foot (the femur hangs straight down at 0).
+Conventions of the legged morphology: whether a positive swing target moves a foot forward
+or backward depends on the layout (its swing axes), so the gait reads it from each joint's
+axis; any lift away from 0 raises the foot (the femur hangs down at 0).
 """
 from __future__ import annotations
 
@@ -29,7 +30,8 @@ def trot(
     raised while it swings forward and pushes backwards on the ground: ``direction=+1``
     walks forward (+x), ``-1`` backward. ``period`` is in control steps.
     """
-    names = [j.name for j in body.controlled]
+    joints = body.controlled
+    names = [j.name for j in joints]
     k = np.arange(control_steps, dtype=float)
     out = np.zeros((control_steps, len(names)))
     for a, name in enumerate(names):
@@ -39,7 +41,10 @@ def trot(
         pair, side, kind = int(m.group(1)), m.group(2), m.group(3)
         phi = 2 * np.pi * k / period + np.pi * ((pair + (side == "r")) % 2)
         if kind == "swing":
-            out[:, a] = direction * swing * np.cos(phi)
+            # A foot at y = +-r turned by theta about axis (0, 0, a_z) moves by -+a_z r sin(theta)
+            # along x: the sign that makes a positive target move this foot backwards.
+            back = joints[a].axis[2] * (1.0 if side == "l" else -1.0)
+            out[:, a] = direction * swing * np.cos(phi) * back
         else:
             out[:, a] = lift * np.maximum(0.0, np.sin(phi))
     return out

@@ -61,8 +61,8 @@ def scene_links(c: LeggedConfig, rng: float, torque: float) -> list[Link]:
                 inertia=segment_inertia,
             ))
             links.append(Link(
-                f"{leg}_tibia", f"{leg}_femur", (0.0, 0.0, c.femur_above - L), (w, t, L),
-                (0.0, sy * c.femur_offset, -L / 2), m,
+                f"{leg}_tibia", f"{leg}_femur", (0.0, sy * c.femur_offset, c.femur_above - L), (w, t, L),
+                (0.0, 0.0, -L / 2), m,
                 Joint(f"{leg}_extend", "prismatic", (0.0, 0.0, -1.0), 0.0, c.stroke, c.max_force, "growth",
                       max_velocity=c.max_extension_velocity),
                 inertia=segment_inertia,
