@@ -1,10 +1,16 @@
-"""``python -m morphdev.replay <run dir> [sim=pybullet] [stage=0.5] [other overrides]``.
+"""``python -m morphdev.replay <run dir> [sim=pybullet] [stage=0.5] [other overrides]``
+or ``python -m morphdev.replay --targets FILE.csv [morph=hexapod] [sim=dart] [stage=1]``.
 
 Rebuilds the run's best controller from ``best.json`` (plain data, no pickle), re-simulates it
 on the run's config (with the given overrides: another engine, another morphology stage),
 prints its fitness beside the stored one, and writes a recording ``replay-<sim>.rrd`` in the
 run directory. The default stage is the one the controller was scored at, so that with the
 run's own engine the fitness equals the stored one.
+
+With ``--targets`` it runs a given gait instead: a CSV of joint targets (radians), a header
+row naming the control columns (docs/morphology.md lists them in order: ``leg0l_swing``,
+``leg0l_lift``, ...; any column order) and one row per control step, on the default config
+with the given overrides (default stage 1, the grown body), and prints its fitness.
 """
 from __future__ import annotations
 
@@ -20,22 +26,28 @@ from .config import ConfigError
 def compose_run_config(run_dir: Path, overrides: list[str]):
     """The run's composed config with its saved overrides, then ``overrides`` on top."""
     import yaml
-    from hydra import compose, initialize_config_module
-    from hydra.core.global_hydra import GlobalHydra
-
-    from .cli import searchpath_override
 
     saved = run_dir / ".hydra" / "overrides.yaml"
     try:
         previous = yaml.safe_load(saved.read_text()) or []
     except (OSError, ValueError) as err:
         fail(f"{run_dir}: cannot read {saved} ({type(err).__name__}); is it a morphdev run directory?")
+    return compose_config([*previous, *overrides])
+
+
+def compose_config(overrides: list[str]):
+    """morphdev's primary config composed with ``overrides`` (plugins' config dirs included)."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+
+    from .cli import searchpath_override
+
     searchpath_override([])  # plugins' config dirs, registered as a Hydra search-path plugin
     GlobalHydra.instance().clear()
     try:
         with initialize_config_module(config_module=CONFIG_MODULE, version_base="1.3"):
             try:
-                return compose(config_name="config", overrides=[*previous, *overrides])
+                return compose(config_name="config", overrides=overrides)
             except Exception as err:
                 fail(str(err).strip().splitlines()[0])
     finally:
@@ -84,15 +96,42 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m morphdev.replay", description=__doc__.split("\n\n")[1])
-    parser.add_argument("run_dir", type=Path)
-    parser.add_argument("overrides", nargs="*", help="config overrides, e.g. sim=pybullet; stage=<0..1>")
+    parser.add_argument("args", nargs="*", metavar="[run_dir] overrides",
+                        help="a run directory (unless --targets), then config overrides, e.g. sim=pybullet; stage=<0..1>")
+    parser.add_argument("--targets", type=Path, metavar="FILE.csv",
+                        help="run this joint-target sequence (header row of control names, a row per control step)")
     parser.add_argument("--no-record", action="store_true", help="do not write a recording")
     args = parser.parse_args(argv)
-    if not args.run_dir.is_dir():
-        fail(f"{args.run_dir}: no such run directory")
+    rest = list(args.args)
+    if args.targets is None:
+        if not rest:
+            parser.error("give a run directory, or --targets FILE.csv")
+        run_dir = Path(rest.pop(0))
+        if not run_dir.is_dir():
+            fail(f"{run_dir}: no such run directory")
+    stage, overrides = _stage_and_overrides(rest)
+    if args.targets is not None:
+        from .replay_targets import replay_targets
+
+        out = replay_targets(args.targets, overrides, 1.0 if stage is None else stage)
+        print(f"{args.targets} on {out['sim']}, {out['morph']} at stage {out['stage']:.3f}: "
+              f"fitness ({out['fitness_kind']}) {out['fitness']:+.6f}, forward displacement "
+              f"{out['forward']:+.6f} m{' UNSTABLE' if out['unstable'] else ''}")
+        return 0
+    out = replay(run_dir, overrides, stage, record=not args.no_record)
+    same = "equal to" if out["fitness"] == out["stored"] else f"differs by {out['fitness'] - out['stored']:+.3g} from"
+    print(f"replay on {out['sim']} at stage {out['stage']:.3f}: fitness {out['fitness']:+.6f} "
+          f"({same} the stored {out['stored']:+.6f}){' UNSTABLE' if out['unstable'] else ''}")
+    if out["recording"]:
+        print(f"recording: {out['recording']}")
+    return 0
+
+
+def _stage_and_overrides(items: list[str]) -> tuple[float | None, list[str]]:
+    """Split ``stage=<x>`` from the config overrides."""
     stage = None
     overrides = []
-    for o in args.overrides:
+    for o in items:
         if o.startswith("stage="):
             try:
                 stage = float(o.split("=", 1)[1])
@@ -102,13 +141,7 @@ def main(argv: list[str] | None = None) -> int:
                 fail(f"{o}: stage must be in [0, 1]")
         else:
             overrides.append(o)
-    out = replay(args.run_dir, overrides, stage, record=not args.no_record)
-    same = "equal to" if out["fitness"] == out["stored"] else f"differs by {out['fitness'] - out['stored']:+.3g} from"
-    print(f"replay on {out['sim']} at stage {out['stage']:.3f}: fitness {out['fitness']:+.6f} "
-          f"({same} the stored {out['stored']:+.6f}){' UNSTABLE' if out['unstable'] else ''}")
-    if out["recording"]:
-        print(f"recording: {out['recording']}")
-    return 0
+    return stage, overrides
 
 
 if __name__ == "__main__":
