@@ -1,4 +1,4 @@
-"""``python -m morphdev.analyze <sweep dir | runs.csv> [--out DIR] [--analyzer paper] [--set key=value]``.
+"""``python -m morphdev.analyze <sweep dir | runs.csv> ... [--out DIR] [--by KEYS] [--analyzer NAME] [--set K=V]``.
 
 A thin entry: the analysis itself is an ``analyzer`` plugin from the registry (the built-in
 ``paper`` lives in ``plugins/analysis``; a third party can register its own). This module
@@ -15,14 +15,35 @@ from .cli import fail
 from .config import ConfigError
 
 
+DESCRIPTION = """\
+Analyze a sweep: figures, statistics and a report (see docs/study.md, "The analysis").
+
+Runs are grouped by morphology, growth.until and variant. The variant keys are the keys
+whose values differ between runs (overridden keys, config-group choices such as learner or
+sim, generations), besides seed and growth.until, plus any given with --by. Each variant is
+compared with its own reference (G = 0 of the same variant), Holm-corrected within its own
+tests. Several sources are read as one study, each run's variant from its own config."""
+
+EPILOG = """\
+examples:
+  python -m morphdev.analyze multirun/2025-01-01/12-00-00
+  python -m morphdev.analyze sweepA sweepB sweepC --out docs/results/fidelity
+  python -m morphdev.analyze sweepA --by learner,sim.servo
+  python -m morphdev.analyze docs/results/quadruped_150/runs.csv --out docs/results/quadruped_150"""
+
+
 def parse_args(argv: list[str]) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m morphdev.analyze",
-        description="Analyze a sweep: figures, statistics and a report (see docs/study.md).",
-    )
-    parser.add_argument("source", type=Path, help="a sweep directory (multirun/<date>/<time>) or a runs.csv")
+    parser = argparse.ArgumentParser(prog="python -m morphdev.analyze", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("sources", nargs="+", type=Path, metavar="source",
+                        help="a sweep directory (multirun/<date>/<time>), a folder of sweeps, or a runs.csv; "
+                             "several are analyzed as one study")
     parser.add_argument("--out", type=Path, default=None,
-                        help="output directory (default: <sweep dir>/analysis, or the folder of the runs.csv)")
+                        help="output directory (default: <sweep dir>/analysis, or the folder of the runs.csv; "
+                             "required with several sources)")
+    parser.add_argument("--by", action="append", default=[], metavar="KEY[,KEY]",
+                        help="variant keys to compare even where they do not differ, e.g. --by learner,sim.servo "
+                             "(repeatable; the paper analyzer's setting `by`)")
     parser.add_argument("--analyzer", default="paper", help="registered analyzer name (default: paper)")
     parser.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
                         help="an analyzer setting, e.g. --set alpha=0.01 (repeatable)")
@@ -43,12 +64,19 @@ def main(argv: list[str] | None = None) -> list[Path]:
         section = OmegaConf.to_container(OmegaConf.from_dotlist(args.settings)) if args.settings else {}
     except Exception as err:  # OmegaConf's grammar errors: say which setting
         fail(f"--set {' '.join(args.settings)}: {err}".splitlines()[0])
-    if not args.source.exists():
-        fail(f"{args.source}: no such file or directory")
+    by = [k.strip() for item in args.by for k in item.split(",") if k.strip()]
+    if by:
+        section["by"] = list(dict.fromkeys([*section.get("by", []), *by]))
+    for source in args.sources:
+        if not source.exists():
+            fail(f"{source}: no such file or directory")
+    if len(args.sources) > 1 and args.out is None:
+        fail("several sources: give --out DIR for the analysis of them together")
     try:
         analyzer = get_registry().build("analyzer", args.analyzer, section, prefix="analyzer")
-        out = args.out or default_out(args.source)
-        return analyzer.analyze(args.source, out)
+        out = args.out or default_out(args.sources[0])
+        # one source as a path, as every analyzer takes it; several as a list
+        return analyzer.analyze(args.sources[0] if len(args.sources) == 1 else list(args.sources), out)
     except ConfigError as err:
         fail(str(err))
 

@@ -1,8 +1,10 @@
-"""The paper's analyzer on a synthetic sweep whose numbers are known: p-values and A12 against scipy."""
+"""The paper's analyzer on a synthetic sweep whose numbers are known (p-values and A12 against scipy),
+and on real tiny sweeps with variants (learner=multineat,neat; separate sweep directories)."""
 from __future__ import annotations
 
 import csv
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -14,6 +16,7 @@ from scipy import stats
 
 from morphdev.registry import get_registry
 from morphdev.rundir import RunDir
+from tests.conftest import run_cli
 
 GENERATIONS = 8
 MORPHS = {"quadruped": 4, "hexapod": 6}
@@ -28,15 +31,26 @@ def final_best(morph: str, until: int, seed: int) -> float:
     return round(base + shift + 0.05 * ((seed * 7 + until) % 6), 6)
 
 
-def write_job(job: Path, morph: str, until: int, seed: int, generations: int, finished: bool = True) -> None:
+def write_job(job: Path, morph: str, until: int, seed: int, generations: int, finished: bool = True,
+              config: dict | None = None, choices: dict | None = None, overrides: list | None = None,
+              shift: float = 0.0) -> None:
+    """A run directory as a job writes it; ``config``/``choices``/``overrides`` add to its setup,
+    ``shift`` to its known final fitness."""
     (job / ".hydra").mkdir(parents=True)
-    config = {"generations": GENERATIONS, "seed": seed, "morph": {"name": "legged", "legs": MORPHS[morph]},
-              "growth": {"name": "none" if until == 0 else "linear", "until": until}, "sim": {"name": "mujoco"}}
-    (job / ".hydra" / "config.yaml").write_text(yaml.safe_dump(config))
-    (job / ".hydra" / "hydra.yaml").write_text(yaml.safe_dump({"hydra": {"runtime": {"choices": {"morph": morph}}}}))
+    full = {"generations": GENERATIONS, "seed": seed, "morph": {"name": "legged", "legs": MORPHS[morph]},
+            "growth": {"name": "none" if until == 0 else "linear", "until": until}, "sim": {"name": "mujoco"}}
+    for key, value in (config or {}).items():
+        node = full
+        *parents, leaf = key.split(".")
+        for part in parents:
+            node = node.setdefault(part, {})
+        node[leaf] = value
+    (job / ".hydra" / "config.yaml").write_text(yaml.safe_dump(full))
+    (job / ".hydra" / "hydra.yaml").write_text(yaml.safe_dump(
+        {"hydra": {"runtime": {"choices": {"morph": morph, **(choices or {})}}}}))
     (job / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump([f"morph={morph}", f"growth.until={until}",
-                                                                 f"seed={seed}"]))
-    final = final_best(morph, until, seed)
+                                                                 f"seed={seed}", *(overrides or [])]))
+    final = final_best(morph, until, seed) + shift
     rows = []
     for g in range(generations):
         best = final * (g + 1) / GENERATIONS  # rises to the known final
@@ -186,3 +200,203 @@ def test_core_entry_imports_no_scipy_or_matplotlib():
     code = ("import sys, morphdev.registry as r; r.get_registry(); "
             "assert not {'scipy', 'matplotlib'} & set(sys.modules)")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+# --- variants -----------------------------------------------------------------------------
+
+TINY = ["morph=quadruped", "generations=3", "learner.population=6", "progress=false", "record=false"]
+
+
+def real_sweep(where: Path, *overrides: str) -> Path:
+    """A real tiny sweep (MuJoCo, population 6, 3 generations) into ``where``."""
+    done = run_cli("-m", *TINY, *overrides, f"hydra.sweep.dir={where}", cwd=where.parent, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    return where
+
+
+def job_finals(sweep: Path) -> dict:
+    """(learner, until) -> {seed: final best}, read straight from the jobs' own files."""
+    out: dict = {}
+    for job in sweep.glob("*/.hydra/overrides.yaml"):
+        given = dict(o.split("=", 1) for o in yaml.safe_load(job.read_text()))
+        rows = read_csv(job.parent.parent / "history.csv")
+        key = (given.get("learner", "neat"), int(given["growth.until"]))
+        out.setdefault(key, {})[int(given["seed"])] = float(rows[-1]["best"])
+    return out
+
+
+def analyze_cli(*args: str, cwd: Path):
+    return run_cli(*map(str, args), cwd=cwd, module="morphdev.analyze", timeout=300)
+
+
+@pytest.fixture(scope="module")
+def two_learners(tmp_path_factory) -> Path:
+    """One real sweep with two variants: learner=multineat,neat x G = 0, 1, 2 x 3 seeds."""
+    root = tmp_path_factory.mktemp("learners")
+    return real_sweep(root / "sweep", "growth.until=0,1,2", "seed=range(3)", "learner=multineat,neat")
+
+
+@pytest.fixture(scope="module")
+def two_sweeps(tmp_path_factory) -> tuple[Path, Path]:
+    """Two real sweeps, one per learner: the second relies on the default (neat), no override."""
+    root = tmp_path_factory.mktemp("separate")
+    a = real_sweep(root / "a", "growth.until=0,2", "seed=range(3)", "learner=multineat")
+    b = real_sweep(root / "b", "growth.until=0,2", "seed=range(3)")
+    return a, b
+
+
+def test_each_variant_has_its_own_reference_and_holm_family(two_learners, tmp_path):
+    files = analyze(two_learners, tmp_path)
+    rows = {(r["variant"], int(r["until"])): r for r in read_csv(tmp_path / "stats.csv")}
+    finals = job_finals(two_learners)
+    refs = {v: [x for _, x in sorted(finals[(v, 0)].items())] for v in ("multineat", "neat")}
+    # the check below could not tell one reference from another if they were equal
+    assert sorted(refs["multineat"]) != sorted(refs["neat"])
+    assert {v for v, _ in rows} == {"learner=multineat", "learner=neat"}
+    for learner, ref in refs.items():
+        variant = f"learner={learner}"
+        assert float(rows[(variant, 0)]["median"]) == pytest.approx(np.median(ref), rel=1e-8)
+        assert rows[(variant, 0)]["setting"] == "reference" and rows[(variant, 0)]["n"] == "3"
+        raw = []
+        for until in (1, 2):
+            x = list(finals[(learner, until)].values())
+            expected = stats.mannwhitneyu(x, ref, alternative="two-sided")
+            row = rows[(variant, until)]
+            assert float(row["p"]) == pytest.approx(expected.pvalue, rel=1e-8)
+            assert float(row["a12"]) == pytest.approx(expected.statistic / 9, rel=1e-8)
+            assert float(row["median"]) == pytest.approx(np.median(x), rel=1e-8)
+            raw.append(expected.pvalue)
+        # Holm over this variant's two tests only (over all four the factors would be 4 and 3)
+        lo = min(raw)
+        for until, p in zip((1, 2), raw):
+            holm = min(1.0, 2 * lo) if p == lo else min(1.0, max(2 * lo, p))
+            assert float(rows[(variant, until)]["p_holm"]) == pytest.approx(holm, rel=1e-8)
+
+    runs = read_csv(tmp_path / "runs.csv")
+    header = list(runs[0])
+    assert header[:3] == ["morph", "learner", "until"]
+    assert {(r["learner"], r["seed"]) for r in runs} == {(v, str(s)) for v in refs for s in range(3)}
+    claims = read_csv(tmp_path / "claims.csv")
+    assert list(claims[0])[:2] == ["variant", "claim"]
+    assert {c["variant"] for c in claims} == {"learner=multineat", "learner=neat"}
+    end = read_csv(tmp_path / "end_of_development.csv")
+    assert list(end[0])[:2] == ["morph", "variant"] and len(end) == 2 * 2 * 3
+    report = (tmp_path / "report.md").read_text()
+    assert "- variants (by learner), each with its own reference and Holm family:" in report
+    assert "| morph | setting | learner=multineat | learner=neat |" in report
+    assert "| quadruped | learner=neat | G=2 | 3 | 0 |" in report
+    assert {p.name for p in files} >= {"fig2_quadruped.png", "fig3_quadruped.png", "fig4.png"}
+
+
+def test_a_missing_job_keeps_its_variant(two_learners, tmp_path):
+    sweep = tmp_path / "sweep"
+    shutil.copytree(two_learners, sweep)
+    gone = next(j.parent.parent for j in sorted(sweep.glob("*/.hydra/overrides.yaml"))
+                if {"learner=neat", "growth.until=2"} <= set(yaml.safe_load(j.read_text())))
+    seed = next(int(o.split("=")[1]) for o in yaml.safe_load((gone / ".hydra/overrides.yaml").read_text())
+                if o.startswith("seed="))
+    shutil.rmtree(gone)
+    analyze(sweep, tmp_path / "out")
+    rows = {(r["variant"], int(r["until"])): r for r in read_csv(tmp_path / "out" / "stats.csv")}
+    assert (rows[("learner=neat", 2)]["n"], rows[("learner=neat", 2)]["excluded"]) == ("2", "1")
+    assert all(r["excluded"] == "0" for k, r in rows.items() if k != ("learner=neat", 2))
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert f"| {gone.name} | quadruped | learner=neat | 2 | {seed} | missing |" in report
+
+
+def test_separate_sweeps_analyzed_together(two_sweeps, tmp_path):
+    a, b = two_sweeps
+    done = analyze_cli(a, b, "--out", tmp_path / "both", "--set", "formats=[png]", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "12 runs" in done.stdout and "variants by learner" in done.stdout
+    both = read_csv(tmp_path / "both" / "stats.csv")
+    for sweep, learner in ((a, "multineat"), (b, "neat")):
+        alone_out = tmp_path / sweep.name
+        analyze(sweep, alone_out, formats=["png"])
+        alone = read_csv(alone_out / "stats.csv")
+        assert "variant" not in alone[0]  # one sweep by itself: no variant keys
+        mine = [{k: v for k, v in r.items() if k != "variant"} for r in both if r["variant"] == f"learner={learner}"]
+        assert mine == alone, learner
+    runs = read_csv(tmp_path / "both" / "runs.csv")
+    names = {r["run"] for r in runs}
+    assert len(names) == 12 and {n.split("/")[0] for n in names} == {"a", "b"}
+    assert {r["learner"] for r in runs if r["run"].startswith("b/")} == {"neat"}
+    # the combined runs.csv regenerates the same tables
+    again = tmp_path / "again"
+    again.mkdir()
+    shutil.copy(tmp_path / "both" / "runs.csv", again / "runs.csv")
+    analyze(again / "runs.csv", again, formats=["png"])
+    for name in ("report.md", "stats.csv", "claims.csv", "end_of_development.csv", "runs.csv"):
+        assert (again / name).read_text() == (tmp_path / "both" / name).read_text(), name
+    # side by side: one panel per variant, so twice as wide as one sweep's figure
+    import matplotlib.image
+
+    wide = matplotlib.image.imread(tmp_path / "both" / "fig2_quadruped.png").shape[1]
+    assert wide > 1.7 * matplotlib.image.imread(tmp_path / "a" / "fig2_quadruped.png").shape[1]
+
+
+def test_by_names_a_variant_key_and_bad_sources_are_one_line(two_sweeps, tmp_path):
+    a, _ = two_sweeps
+    done = analyze_cli(a, "--by", "learner", "--out", tmp_path / "by", "--set", "formats=[png]", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    rows = read_csv(tmp_path / "by" / "stats.csv")
+    assert {r["variant"] for r in rows} == {"learner=multineat"}
+    assert "- variants (by learner)" in (tmp_path / "by" / "report.md").read_text()
+    twin = tmp_path / "copy"
+    shutil.copytree(a, twin)
+    for args, message in [((a, "--by", "nope", "--out", tmp_path / "x"), "--by nope: no run has that key"),
+                          ((a, twin), "give --out"),
+                          ((a, twin, "--out", tmp_path / "x"), "are both quadruped G=0 seed 0")]:
+        bad = analyze_cli(*args, cwd=tmp_path)
+        assert bad.returncode == 2 and message in bad.stderr, bad.stderr
+        assert bad.stderr.strip().count("\n") == 0
+
+
+def test_growth_none_reference_serves_every_schedule(tmp_path):
+    """growth=none (reference) is no variant; onset and linear growth each test against it."""
+    for seed in SEEDS:
+        write_job(tmp_path / "none" / str(seed), "quadruped", 0, seed, GENERATIONS, choices={"growth": "none"},
+                  overrides=["growth=none"])
+        write_job(tmp_path / "linear" / str(seed), "quadruped", 2, seed, GENERATIONS, choices={"growth": "linear"})
+        write_job(tmp_path / "onset" / str(seed), "quadruped", 2, seed, GENERATIONS, choices={"growth": "onset"},
+                  config={"growth.name": "onset", "growth.start": 1}, overrides=["growth=onset"], shift=-0.6)
+    analyze([tmp_path / d for d in ("none", "linear", "onset")], tmp_path / "out")
+    rows = {(r["variant"], r["setting"]): r for r in read_csv(tmp_path / "out" / "stats.csv")}
+    assert set(rows) == {(f"growth={g}", s) for g in ("linear", "onset") for s in ("reference", "G=2")}
+    ref = [final_best("quadruped", 0, s) for s in SEEDS]
+    for growth, shift in (("linear", 0.0), ("onset", -0.6)):
+        x = [final_best("quadruped", 2, s) + shift for s in SEEDS]
+        expected = stats.mannwhitneyu(x, ref, alternative="two-sided")
+        assert float(rows[(f"growth={growth}", "G=2")]["p"]) == pytest.approx(expected.pvalue, rel=1e-8)
+        assert rows[(f"growth={growth}", "reference")]["n"] == "6"
+    assert float(rows[("growth=linear", "G=2")]["a12"]) == 1.0 and float(rows[("growth=onset", "G=2")]["a12"]) == 0.0
+    assert "its reference is growth=none" in (tmp_path / "out" / "report.md").read_text()
+
+
+def test_settings_that_change_no_result_are_no_variants_and_unswept_differences_are_noted(tmp_path):
+    """evaluator.workers differs (ignored); episode.fitness differs without an override (noted)."""
+    for until in UNTILS:
+        for seed in SEEDS:
+            fitness = "forward" if seed % 2 else "head_x"
+            write_job(tmp_path / f"{until}-{seed}", "quadruped", until, seed, GENERATIONS,
+                      config={"evaluator.workers": 1 + seed % 2, "episode.fitness": fitness},
+                      overrides=[f"evaluator.workers={1 + seed % 2}"])
+    analyze(tmp_path, tmp_path / "out")
+    assert "variant" not in read_csv(tmp_path / "out" / "stats.csv")[0]
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "also differ in episode.fitness" in report and "evaluator" not in report.split("## Notes")[1]
+    analyze(tmp_path, tmp_path / "by", by=["episode.fitness"])
+    rows = read_csv(tmp_path / "by" / "stats.csv")
+    assert {r["variant"] for r in rows} == {"episode.fitness=forward", "episode.fitness=head_x"}
+    assert {r["n"] for r in rows} == {"3"}
+
+
+def test_an_old_runs_csv_without_variant_columns_loads(analyzed, tmp_path):
+    from morphdev_plugins.analysis.runs import read_runs_csv
+
+    old = tmp_path / "runs.csv"
+    text = (analyzed[0] / "runs.csv").read_text()
+    assert text.startswith("morph,until,seed,run,status,generations_expected,")
+    old.write_text(text)
+    runs = read_runs_csv(old)
+    assert len(runs) == 36 and all(r.variant == {} and r.setup.fixed_keys() == [] for r in runs)

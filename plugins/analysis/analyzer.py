@@ -12,68 +12,91 @@ from .config import PaperAnalyzerConfig
 
 
 class PaperAnalyzer(Analyzer):
-    """Reads a sweep directory (or a ``runs.csv``) and writes the paper's figures and tables.
+    """Reads sweep directories (or ``runs.csv`` files) and writes the paper's figures and tables.
 
     Writes into ``out_dir``: ``runs.csv``, ``stats.csv``, ``end_of_development.csv``,
     ``claims.csv``, ``report.md``, ``fig2_<morph>``, ``fig3_<morph>``, ``fig4`` (PNG + SVG).
+    Runs are compared within their variant (``variants.py``): with variant keys every table
+    gains a ``variant`` column and every figure one panel per variant.
     scipy and matplotlib are imported here, when it runs, not when the plugin loads.
     """
 
     config: PaperAnalyzerConfig
 
-    def analyze(self, sweep_dir: Path, out_dir: Path, log=print) -> list[Path]:
+    def analyze(self, sweep_dir, out_dir: Path, log=print) -> list[Path]:
+        """Analyze ``sweep_dir`` (a path, or a list of paths read as one study) into ``out_dir``."""
         from . import figures, tables
         from .claims import CLAIM_FIELDS, Claims
         from .report import render
-        from .runs import find_runs, write_runs_csv
+        from .runs import load_study, write_runs_csv
 
         cfg = self.config
-        sweep_dir, out_dir = Path(sweep_dir), Path(out_dir)
-        runs = find_runs(sweep_dir)
+        sources = [Path(sweep_dir)] if isinstance(sweep_dir, (str, Path)) else [Path(s) for s in sweep_dir]
+        out_dir = Path(out_dir)
+        study = load_study(sources, cfg.by, cfg.ignore, cfg.reference_until)
+        runs, keys = study.runs, study.keys
+        where = ", ".join(map(str, sources))
         complete = [r for r in runs if r.complete]
-        log(f"analyze: {len(runs)} runs in {sweep_dir} ({len(complete)} complete, "
+        log(f"analyze: {len(runs)} runs in {where} ({len(complete)} complete, "
             f"{sum(r.status == 'incomplete' for r in runs)} incomplete, {sum(r.status == 'missing' for r in runs)} missing)")
         if not complete:
-            raise ConfigError(f"{sweep_dir}: none of its {len(runs)} runs is complete; nothing to compare")
+            raise ConfigError(f"{where}: none of its {len(runs)} runs is complete; nothing to compare")
+        if keys:
+            log(f"analyze: variants by {', '.join(keys)}: {'; '.join(tables.variant_order(runs))}")
         out_dir.mkdir(parents=True, exist_ok=True)
         written: list[Path] = []
         runs_csv = out_dir / "runs.csv"
-        if sweep_dir.is_file() and sweep_dir.resolve() == runs_csv.resolve():
+        if any(s.is_file() and s.resolve() == runs_csv.resolve() for s in sources):
             log(f"analyze: reading {runs_csv}; leaving it as it is")
         else:
-            write_runs_csv(runs, runs_csv)
+            write_runs_csv(runs, runs_csv, keys)
         written.append(runs_csv)
 
-        stats = tables.stats_rows(runs, cfg.fitness, cfg.reference_until, cfg.alpha)
-        written.append(tables.write_csv(stats, tables.STATS_FIELDS, out_dir / "stats.csv"))
-        end_rows, notes = tables.end_of_development(runs, cfg.fitness, cfg.reference_until)
-        written.append(tables.write_csv(end_rows, tables.END_FIELDS, out_dir / "end_of_development.csv"))
+        ref = cfg.reference_until
+        cells = tables.by_cell(runs, ref)
+        notes = study.notes + tables.borrowed(cells, ref)
+        stats = tables.stats_rows(cells, cfg.fitness, ref, cfg.alpha)
+        written.append(tables.write_csv(stats, tables.with_variant(tables.STATS_FIELDS, bool(keys)),
+                                        out_dir / "stats.csv"))
+        end_rows, end_notes = tables.end_of_development(runs, cfg.fitness, ref)
+        notes += end_notes
+        written.append(tables.write_csv(end_rows, tables.with_variant(tables.END_FIELDS, bool(keys)),
+                                        out_dir / "end_of_development.csv"))
 
-        cells = tables.by_cell(runs)
-        morphs = tables.morph_order(m for m, _ in cells)
+        fams = tables.families(cells)
+        morphs = tables.morph_order(m for m, _ in fams)
+        labels = [v for v in tables.variant_order(runs) if any(f[1] == v for f in fams)]
         finals = {k: np.asarray(tables.final_values(v, cfg.fitness)) for k, v in cells.items()}
         fig_files: list[Path] = []
         for morph in morphs:
-            log(f"analyze: {morph}: settings {sorted(u for m, u in cells if m == morph)}")
-            mine = {u: rs for (m, u), rs in cells.items() if m == morph}
-            fig_files += figures.fig2(morph, mine, cfg.fitness, cfg.reference_until, out_dir, cfg.formats, cfg.dpi)
-            values = {u: finals[(morph, u)] for u in mine}
-            if any(v.size for v in values.values()):
-                fig_files += figures.fig3(morph, stats, values, cfg.reference_until, cfg.alpha, out_dir,
-                                          cfg.formats, cfg.dpi)
+            mine = {v: tables.family(cells, morph, v) for m, v in fams if m == morph}
+            for label, settings in mine.items():
+                log(f"analyze: {morph}{' ' + label if label else ''}: settings {sorted(settings)}")
+            fig_files += figures.fig2(morph, mine, cfg.fitness, ref, out_dir, cfg.formats, cfg.dpi)
+            values = {v: {u: finals[(morph, v, u)] for u in settings} for v, settings in mine.items()}
+            if any(x.size for settings in values.values() for x in settings.values()):
+                fig_files += figures.fig3(morph, stats, values, ref, cfg.alpha, out_dir, cfg.formats, cfg.dpi)
         if end_rows:
             absolute = tables.group(end_rows, "until", "best_at_end")
             relative = tables.group(end_rows, "until", "relative_pct")
-            fig_files += figures.fig4({k: (absolute[k], relative[k]) for k in absolute}, out_dir, cfg.formats, cfg.dpi)
+            fig_files += figures.fig4({k: (absolute[k], relative[k]) for k in absolute}, labels, out_dir,
+                                      cfg.formats, cfg.dpi)
         else:
             notes.append("no growth run reaches the end of its development: no Fig. 4")
         written += fig_files
 
-        claims = Claims(stats, finals, end_rows, cfg.reference_until, cfg.alpha, cfg.similar_pct).rows()
-        written.append(tables.write_csv(claims, CLAIM_FIELDS, out_dir / "claims.csv"))
+        claims = []
+        for label in labels:
+            # every claim within one variant: its own references, its own morphologies
+            mine = Claims([r for r in stats if r["variant"] == label],
+                          {(m, u): x for (m, v, u), x in finals.items() if v == label},
+                          [r for r in end_rows if r["variant"] == label], ref, cfg.alpha, cfg.similar_pct).rows()
+            claims += [{"variant": label, **c} for c in mine]
+        claim_fields = ["variant"] + CLAIM_FIELDS if keys else CLAIM_FIELDS
+        written.append(tables.write_csv(claims, claim_fields, out_dir / "claims.csv"))
         pngs = [p.name for p in fig_files if p.suffix == ".png"] or [p.name for p in fig_files]
         report = render(runs=runs, stats=stats, claims=claims, notes=notes, figures=pngs,
-                        config=cfg, morphs=morphs)
+                        config=cfg, morphs=morphs, keys=keys, variants=labels)
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
         for path in written:

@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 from morphdev.config import ConfigError, bounded
 
+from .variants import DEFAULT_IGNORE
+
 
 @dataclass
 class PaperAnalyzerConfig:
@@ -17,9 +19,16 @@ class PaperAnalyzerConfig:
     similar_pct: float = bounded(10.0, gt=0.0,
                                  help="claim 'relative fitness similar across morphologies': max median difference, %")
     formats: list = bounded(["png", "svg"], help="figure formats (matplotlib savefig extensions)")
+    by: list = bounded([], help="variant keys compared even where their values do not differ, e.g. [learner, sim.servo]"
+                               " (python -m morphdev.analyze --by learner,sim.servo)")
+    ignore: list = bounded(list(DEFAULT_IGNORE),
+                           help="keys (with their sub-keys) never taken as variant keys: they do not change a result")
     dpi: int = bounded(120, ge=50, le=600, help="PNG resolution")
 
     def check(self, prefix: str) -> None:
+        for key in [*self.by, *self.ignore]:
+            if not isinstance(key, str) or not key.strip():
+                raise ConfigError(f"{prefix}.by/ignore: {key!r} is not a config key")
         for fmt in self.formats:
             if fmt not in ("png", "svg", "pdf"):
                 raise ConfigError(f"{prefix}.formats={list(self.formats)}: {fmt} not allowed; choose from png, svg, pdf")

@@ -20,10 +20,44 @@ def _table(header: list[str], rows: list[list]) -> list[str]:
     return lines
 
 
+def _verdict_cell(r: dict) -> str:
+    """One setting of one variant in a cell: ``median (p 0.03*, A12 0.8)``."""
+    if r["p"] != r["p"]:
+        return _num(r["median"])
+    star = "*" if r["significant"] is True else ""
+    return f"{_num(r['median'])} (p {_num(r['p'], 3)}{star}, A12 {_num(r['a12'], 3)})"
+
+
+def side_by_side(stats: list[dict], claims: list[dict], variants: list[str], alpha: float) -> list[str]:
+    """The variants as columns: per morphology and setting median (p, A12); per claim the verdict."""
+    by = {(r["morph"], r["setting"], r["variant"]): r for r in stats}
+    rows = []
+    for morph, setting in dict.fromkeys((r["morph"], r["setting"]) for r in stats):
+        cells = [_verdict_cell(by[(morph, setting, v)]) if (morph, setting, v) in by else "" for v in variants]
+        rows.append([morph, setting, *cells])
+    lines = ["## Variants side by side", "",
+             "Median final best fitness; for a growth setting its p against the reference of the same "
+             f"variant (* p < {alpha:g}) and A12. Details in the tables below.", ""]
+    lines += _table(["morph", "setting", *variants], rows) + [""]
+    verdicts = {(c["claim"], c["variant"]): c["verdict"] for c in claims}
+    shown = [c for c in dict.fromkeys(c["claim"] for c in claims)
+             if any(verdicts.get((c, v), "no data") != "no data" for v in variants)]
+    if shown:
+        lines += ["The paper's claims with data in at least one variant:", ""]
+        lines += _table(["claim", *variants], [[c, *(verdicts.get((c, v), "") for v in variants)] for c in shown])
+        lines.append("")
+    return lines
+
+
 def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: list[str],
-           figures: list[str], config, morphs: list[str]) -> str:
-    """The Markdown report (no timestamps: the same CSVs give the same bytes)."""
+           figures: list[str], config, morphs: list[str], keys: list[str] = (), variants: list[str] = ()) -> str:
+    """The Markdown report (no timestamps: the same CSVs give the same bytes).
+
+    With variant keys the runs, statistics and claims tables gain a variant column and a
+    "Variants side by side" table comes first; without, the report is the single-study one.
+    """
     complete = [r for r in runs if r.complete]
+    many = bool(keys)
     left_out = sorted((r for r in runs if not r.complete),
                       key=lambda r: [int(p) if p.isdigit() else p for p in r.run.split("/")])
     gens = sorted({r.generations_expected for r in runs})
@@ -42,34 +76,51 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
         f"- seeds: {len(seeds)} ({seeds[0]}..{seeds[-1]})" if seeds else "- seeds: none",
         f"- generations: {', '.join(map(str, gens))}",
         f"- runs: {len(runs)} in the design, {len(complete)} complete, {len(left_out)} left out of the statistics",
+    ]
+    if many:
+        lines.append(f"- variants (by {', '.join(keys)}), each with its own reference and Holm family:")
+        for v in variants:
+            mine = [r for r in runs if r.variant_label == v]
+            lines.append(f"  - `{v}`: {len(mine)} runs, {sum(r.complete for r in mine)} complete")
+    lines += [
         "",
         "## Runs left out (missing or incomplete)",
         "",
     ]
     if left_out:
-        lines += _table(["run", "morph", "G", "seed", "status", "why"],
-                        [[r.run, r.morph, r.until, r.seed, r.status, r.why()] for r in left_out])
+        head = ["run", "morph", "variant", "G", "seed", "status", "why"] if many else \
+            ["run", "morph", "G", "seed", "status", "why"]
+        lines += _table(head, [[r.run, r.morph, *([r.variant_label] if many else []), r.until, r.seed, r.status,
+                                r.why()] for r in left_out])
     else:
         lines.append("None: every run of the design finished.")
+    lines.append("")
+    if many:
+        lines += side_by_side(stats, claims, variants, config.alpha)
+    same = "morphology and variant" if many else "morphology"
     lines += [
-        "",
         "## Final best fitness against the reference",
         "",
         f"Fitness: the history column `{config.fitness}` at each run's last generation (metres along +x). "
         "Only complete runs. Two-sided Mann-Whitney U (`scipy.stats.mannwhitneyu`, default method) of each "
-        "growth setting against the reference of the same morphology; `p_holm`: Holm-corrected over the "
-        "settings of that morphology; A12 (Vargha-Delaney) = U1 / (n1 n2) from scipy's U of the setting "
+        f"growth setting against the reference of the same {same}; `p_holm`: Holm-corrected over the "
+        f"settings of that {same}; A12 (Vargha-Delaney) = U1 / (n1 n2) from scipy's U of the setting "
         f"(> 0.5: growth better). Significance: p < {config.alpha:g}. The paper reports raw p-values.",
         "",
     ]
-    lines += _table(["morph", "setting", "n", "excluded", "median", "q25", "q75", "U", "p", "p (Holm)", "A12", "p < alpha"],
-                    [[r["morph"], r["setting"], r["n"], r["excluded"], r["median"], r["q25"], r["q75"], r["u"],
-                      r["p"], r["p_holm"], r["a12"], "yes" if r["significant"] is True else ("" if r["significant"] == "" else "no")]
+    variant = ["variant"] if many else []
+    lines += _table(["morph", *variant, "setting", "n", "excluded", "median", "q25", "q75", "U", "p", "p (Holm)",
+                     "A12", "p < alpha"],
+                    [[r["morph"], *([r["variant"]] if many else []), r["setting"], r["n"], r["excluded"], r["median"],
+                      r["q25"], r["q75"], r["u"], r["p"], r["p_holm"], r["a12"],
+                      "yes" if r["significant"] is True else ("" if r["significant"] == "" else "no")]
                      for r in stats])
     lines += ["", "## Claims of the paper on this data", "",
-              "Verdicts: holds / fails / not significant / no data (see `claims.csv`; generated from the CSVs).", ""]
-    lines += _table(["claim", "paper", "this data", "verdict"],
-                    [[c["claim"], c["paper"], c["this data"], f"**{c['verdict']}**"] for c in claims])
+              "Verdicts: holds / fails / not significant / no data (see `claims.csv`; generated from the CSVs)"
+              + ("; each claim within one variant." if many else "."), ""]
+    lines += _table([*variant, "claim", "paper", "this data", "verdict"],
+                    [[*([c["variant"]] if many else []), c["claim"], c["paper"], c["this data"],
+                      f"**{c['verdict']}**"] for c in claims])
     lines += ["", "## Figures", ""]
     for fig in figures:
         lines.append(f"![{fig}]({fig})")
@@ -77,11 +128,13 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
     lines.append("Fig. 2: median over runs of the best fitness per generation, band 25-75 %. "
                  "Fig. 3: final best fitness per setting, whiskers 1.5 IQR, outliers as points. "
                  "Fig. 4: best fitness at generation G (fully grown), absolute and as % of the run's final best. "
-                 "Every figure also exists as SVG.")
+                 "Every figure also exists as SVG."
+                 + (" One panel per variant (shared y axis); Fig. 4: one row per variant." if many else ""))
     if notes:
         lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
+    columns = f"morph, {', '.join(keys)}, G, seed, status" if many else "morph, G, seed, status"
     lines += ["", "## Files", "",
-              "- `runs.csv`: every run's history rows with morph, G, seed, status (the study's raw data)",
+              f"- `runs.csv`: every run's history rows with {columns} (the study's raw data)",
               "- `stats.csv`: the table above; `end_of_development.csv`: Fig. 4's numbers; `claims.csv`: the claims",
               ""]
     return "\n".join(lines)

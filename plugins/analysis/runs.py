@@ -8,11 +8,14 @@ directory per job (``<sweep>/<job num>/``) holding ``.hydra/`` and the run's fil
 - ``missing``: a job of the sweep's design with no rows at all (no directory, crashed before
   its first generation, still queued ...).
 
-Only complete runs enter the statistics; the others are listed in the report.
+Only complete runs enter the statistics; the others are listed in the report. Several
+sources (sweep directories or runs.csv files) load as one study; each run keeps the setup it
+was configured with, from which ``variants.py`` tells its variant.
 """
 from __future__ import annotations
 
 import csv
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -20,6 +23,8 @@ import yaml
 
 from morphdev.config import ConfigError
 from morphdev.rundir import HISTORY_FIELDS
+
+from . import variants
 
 # The paper's morphologies by leg count, for run directories written without Hydra's choices.
 _BY_LEGS = {4: "quadruped", 6: "hexapod", 8: "octopod"}
@@ -37,10 +42,17 @@ class Run:
     status: str  # complete, incomplete or missing
     generations_expected: int
     rows: list[dict] = field(default_factory=list)
+    variant: dict[str, str] = field(default_factory=dict)  # {variant key: value}, set by variants.assign
+    setup: object = field(default=None, repr=False, compare=False)  # a variants.RunSetup or TableSetup
 
     @property
     def complete(self) -> bool:
         return self.status == "complete"
+
+    @property
+    def variant_label(self) -> str:
+        """``learner=multineat, sim.servo=pd``; empty in a study without variant keys."""
+        return variants.label(self.variant)
 
     def column(self, name: str) -> list[float]:
         return [r[name] for r in self.rows]
@@ -78,7 +90,16 @@ def _read_history(path: Path) -> list[dict]:
     if not path.exists():
         return []
     with open(path, newline="") as fh:
-        return [{k: float(v) for k, v in row.items() if v not in (None, "")} for row in csv.DictReader(fh)]
+        return [{k: v for k, v in ((k, _number(v)) for k, v in row.items()) if v is not None}
+                for row in csv.DictReader(fh)]
+
+
+def _number(text):
+    # a learner may add its own history columns; the analysis reads numbers only
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return None
 
 
 def load_run_dir(job: Path, sweep: Path) -> Run:
@@ -88,6 +109,8 @@ def load_run_dir(job: Path, sweep: Path) -> Run:
     choices = {}
     if hydra_file.exists():
         choices = ((_yaml(hydra_file) or {}).get("hydra", {}).get("runtime", {}) or {}).get("choices", {}) or {}
+    overrides_file = job / ".hydra" / "overrides.yaml"
+    overrides = variants.override_items(_yaml(overrides_file) if overrides_file.exists() else [])
     rows = _read_history(job / "history.csv")
     expected = int(config.get("generations", len(rows)))
     if not rows:
@@ -97,11 +120,12 @@ def load_run_dir(job: Path, sweep: Path) -> Run:
     else:
         status = "incomplete"
     return Run(_morph_name(choices, config), _until(config), int(config.get("seed", 0)),
-               str(job.relative_to(sweep)) if job != sweep else ".", status, expected, rows)
+               str(job.relative_to(sweep)) if job != sweep else ".", status, expected, rows,
+               setup=variants.RunSetup(config, choices, overrides))
 
 
 def _expected_jobs(sweep: Path) -> list[tuple[str, dict]]:
-    """The design's jobs, as (job num, {morph, until, seed, generations}), from ``multirun.yaml``.
+    """The design's jobs, as (job num, {morph, until, seed, generations, setup}), from ``multirun.yaml``.
 
     Hydra's BasicSweeper expands ``hydra.sweeper.params`` plus the command line's sweep
     overrides in a fixed order, and job ``i`` runs in ``<sweep>/<i>``: expanding them the
@@ -124,11 +148,12 @@ def _expected_jobs(sweep: Path) -> list[tuple[str, dict]]:
     for batch in BasicSweeper.split_arguments(parsed, None):
         for job in batch:
             jobs.append(job)
-    base_choice = hydra.get("runtime", {}).get("choices", {}).get("morph")
+    base_choices = hydra.get("runtime", {}).get("choices", {}) or {}
+    base_choice = base_choices.get("morph")
+    base = {k: v for k, v in cfg.items() if k != "hydra"}
     out = []
     for num, job in enumerate(jobs):
-        values = dict(o.split("=", 1) for o in job if "=" in o)
-        values = {k.lstrip("+~"): v for k, v in values.items()}
+        values = {k: v for k, v in variants.override_items(job).items() if v is not None}
         growth = values.get("growth", (cfg.get("growth") or {}).get("name"))
         until = 0 if growth == "none" else int(values.get("growth.until", (cfg.get("growth") or {}).get("until", 0)))
         out.append((str(num), {
@@ -136,12 +161,74 @@ def _expected_jobs(sweep: Path) -> list[tuple[str, dict]]:
             "until": until,
             "seed": int(values.get("seed", cfg.get("seed", 0))),
             "generations": int(values.get("generations", cfg.get("generations", 0))),
+            "setup": variants.RunSetup(base, base_choices, values, pending=True),
         }))
     return out
 
 
-def find_runs(sweep: Path) -> list[Run]:
-    """Every run below ``sweep`` (a sweep directory, a run directory, or a folder of sweeps)."""
+@dataclass
+class Study:
+    """The runs of one or more sources, their variant keys and what the report should note."""
+
+    runs: list[Run]
+    keys: list[str]
+    notes: list[str]
+
+
+def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 0) -> Study:
+    """The runs of ``sources`` (a path or a list: sweep directories, folders of sweeps, runs.csv
+    files) with every run's variant set (see ``variants.py``).
+
+    With several sources a run's ``run`` is its directory relative to the sources' common
+    folder (``<date>/<time>/<job>``), so that runs of different sweeps never share a name.
+    Two complete runs of the same morphology, variant, setting and seed are an error: pooled,
+    they would count one experiment twice.
+    """
+    sources = [Path(sources)] if isinstance(sources, (str, Path)) else [Path(s) for s in sources]
+    sources = list({s.resolve(): s for s in sources}.values())
+    for s in sources:
+        if not s.exists():
+            raise ConfigError(f"{s}: no such file or directory")
+    folders = [s.resolve().parent if s.is_file() else s.resolve() for s in sources]
+    for a in folders:
+        for b in folders:
+            if a != b and a.is_relative_to(b):
+                raise ConfigError(f"{a} is inside {b}: give one of them (a folder's sweeps are all found)")
+    common = Path(os.path.commonpath(folders)) if len(sources) > 1 else None
+    runs: list[Run] = []
+    for source, folder in zip(sources, folders):
+        mine = find_source_runs(source)
+        if common is not None:
+            prefix = folder.relative_to(common).as_posix()
+            for run in mine:
+                run.run = prefix if run.run == "." else f"{prefix}/{run.run}"
+        runs += mine
+    keys, notes = variants.assign(runs, by, ignore, reference)
+    _no_twins(runs)
+    return Study(runs, keys, notes)
+
+
+def _no_twins(runs: list[Run]) -> None:
+    seen: dict[tuple, str] = {}
+    for run in runs:
+        if not run.complete:
+            continue
+        key = (run.morph, run.variant_label, run.until, run.seed)
+        if key in seen:
+            what = f"{run.morph} {run.variant_label + ' ' if run.variant_label else ''}G={run.until} seed {run.seed}"
+            raise ConfigError(f"runs {seen[key]} and {run.run} are both {what}: analyze one of them, "
+                              "or tell them apart with --by KEY")
+        seen[key] = run.run
+
+
+def find_runs(sweep, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 0) -> list[Run]:
+    """Every run below ``sweep`` (a sweep directory, a run directory, a folder of sweeps, a
+    runs.csv, or a list of these), each with its variant set."""
+    return load_study(sweep, by, ignore, reference).runs
+
+
+def find_source_runs(sweep: Path) -> list[Run]:
+    """The runs of one source, named relative to it; variants not assigned yet."""
     sweep = Path(sweep)
     if not sweep.exists():
         raise ConfigError(f"{sweep}: no such file or directory")
@@ -154,7 +241,8 @@ def find_runs(sweep: Path) -> list[Run]:
         for num, job in _expected_jobs(sweep_dir):
             rel = str((sweep_dir / num).relative_to(sweep))
             if rel not in seen:
-                runs.append(Run(job["morph"], job["until"], job["seed"], rel, "missing", job["generations"]))
+                runs.append(Run(job["morph"], job["until"], job["seed"], rel, "missing", job["generations"],
+                                setup=job["setup"]))
     if not runs:
         raise ConfigError(f"{sweep}: holds no morphdev runs (no */.hydra/config.yaml below it, no runs.csv given)")
     return runs
@@ -164,14 +252,23 @@ def _natural(path: Path) -> list:
     return [int(p) if p.isdigit() else p for p in path.parts]
 
 
-def write_runs_csv(runs: list[Run], path: Path) -> None:
-    """Every run's history rows beside its morph/until/seed; a run without rows gets one empty row."""
+def write_runs_csv(runs: list[Run], path: Path, keys: list[str] | None = None) -> None:
+    """Every run's history rows beside its morph/variant/until/seed; a run without rows gets one empty row.
+
+    The variant columns (``keys``; default: those of the first run) sit between ``morph`` and
+    ``until``: that is how :func:`read_runs_csv` tells them from the history's columns.
+    """
+    keys = list(runs[0].variant) if keys is None and runs else list(keys or [])
+    clash = set(keys) & set(RUN_FIELDS + HISTORY_FIELDS)
+    if clash:
+        raise ConfigError(f"variant key {', '.join(sorted(clash))} is also a runs.csv column; leave it out (--by)")
     with open(path, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS + HISTORY_FIELDS)
+        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS[:1] + keys + RUN_FIELDS[1:] + HISTORY_FIELDS)
         writer.writeheader()
         for run in runs:
-            head = {"morph": run.morph, "until": run.until, "seed": run.seed, "run": run.run,
-                    "status": run.status, "generations_expected": run.generations_expected}
+            head = {"morph": run.morph, **{k: run.variant.get(k, variants.NONE) for k in keys}, "until": run.until,
+                    "seed": run.seed, "run": run.run, "status": run.status,
+                    "generations_expected": run.generations_expected}
             for row in run.rows or [{}]:
                 writer.writerow({**head, **{k: _fmt(row.get(k)) for k in HISTORY_FIELDS}})
 
@@ -185,17 +282,25 @@ def _fmt(value):
 
 
 def read_runs_csv(path: Path) -> list[Run]:
-    """The runs written by :func:`write_runs_csv` (the committed form of a study)."""
+    """The runs written by :func:`write_runs_csv` (the committed form of a study).
+
+    A file written before variants existed has no columns between ``morph`` and ``until``:
+    its runs have no variant columns.
+    """
     runs: dict[str, Run] = {}
     with open(path, newline="") as fh:
         reader = csv.DictReader(fh)
         if not reader.fieldnames or not set(RUN_FIELDS) <= set(reader.fieldnames):
             raise ConfigError(f"{path}: not a runs.csv (needs columns {', '.join(RUN_FIELDS)})")
+        names = list(reader.fieldnames)
+        start, stop = names.index("morph") + 1, names.index("until")
+        keys = names[start:stop]
         for row in reader:
             run = runs.get(row["run"])
             if run is None:
                 run = runs[row["run"]] = Run(row["morph"], int(row["until"]), int(row["seed"]), row["run"],
                                              row["status"], int(row["generations_expected"]))
+                run.setup = variants.TableSetup({k: row[k] for k in keys}, run.generations_expected)
             values = {k: float(row[k]) for k in HISTORY_FIELDS if row.get(k) not in (None, "")}
             if values:
                 run.rows.append(values)

@@ -1,4 +1,9 @@
-"""The study's numbers as rows: final fitness per run, stats per setting, fitness at the end of development."""
+"""The study's numbers as rows: final fitness per run, stats per setting, fitness at the end of development.
+
+Cells are keyed ``(morph, variant, until)``, ``variant`` being the run's variant label (empty
+in a study without variant keys); a *family* is one ``(morph, variant)``: its own reference,
+its own Holm correction.
+"""
 from __future__ import annotations
 
 import csv
@@ -10,6 +15,7 @@ import numpy as np
 
 from .runs import Run
 from .stats import compare, describe, holm
+from .variants import is_growth, natural
 
 PAPER_ORDER = ["quadruped", "hexapod", "octopod"]
 STATS_FIELDS = ["morph", "until", "setting", "n", "excluded", "median", "q25", "q75",
@@ -29,15 +35,78 @@ def morph_rank(name: str) -> tuple:
 
 
 def setting_label(until: int, reference: int) -> str:
+    """``reference`` or ``G=<until>``."""
     return "reference" if until == reference else f"G={until}"
 
 
-def by_cell(runs: list[Run]) -> dict[tuple[str, int], list[Run]]:
-    """Runs grouped by (morphology, growth.until), every run (complete or not)."""
-    cells: dict[tuple[str, int], list[Run]] = defaultdict(list)
+def with_variant(fields: list[str], variants: bool) -> list[str]:
+    """``fields`` with a ``variant`` column after ``morph`` when the study has variant keys."""
+    return fields[:1] + ["variant"] + fields[1:] if variants else list(fields)
+
+
+def variant_order(runs: list[Run]) -> list[str]:
+    """The variant labels, ordered by their values (numbers by value)."""
+    first = {}
     for run in runs:
-        cells[(run.morph, run.until)].append(run)
+        first.setdefault(run.variant_label, tuple(natural(v) for v in run.variant.values()))
+    return sorted(first, key=first.get)
+
+
+def by_cell(runs: list[Run], reference: int | None = None) -> dict[tuple[str, str, int], list[Run]]:
+    """Runs grouped by (morphology, variant, growth.until), every run (complete or not).
+
+    With ``reference`` given, a family without reference runs of its own takes those of the
+    same morphology whose variant differs only in growth keys (``growth=none`` runs against
+    ``growth=sigmoid``, say: the reference grows nothing, so its schedule is moot); a family
+    of reference runs only that lent them is not a family of its own.
+    """
+    cells: dict[tuple[str, str, int], list[Run]] = defaultdict(list)
+    for run in runs:
+        cells[(run.morph, run.variant_label, run.until)].append(run)
+    if reference is None:
+        return cells
+    lent = set()
+    for morph, label in sorted({(m, v) for m, v, _ in cells}):
+        if (morph, label, reference) in cells:
+            continue
+        mine = next(r for (m, v, _), rs in cells.items() if (m, v) == (morph, label) for r in rs)
+        refs = [r for r in runs if r.morph == morph and r.until == reference and _fixed(r) == _fixed(mine)]
+        if refs:
+            cells[(morph, label, reference)] = refs
+            lent |= {(morph, r.variant_label) for r in refs}
+    for morph, label in lent:
+        if all(u == reference for m, v, u in cells if (m, v) == (morph, label)):
+            del cells[(morph, label, reference)]
     return cells
+
+
+def _fixed(run: Run) -> tuple:
+    return tuple((k, v) for k, v in run.variant.items() if not is_growth(k))
+
+
+def families(cells: dict) -> list[tuple[str, str]]:
+    """The (morph, variant) families of ``cells`` in the report's order."""
+    labels = {v for _, v, _ in cells}
+    order = variant_order([r for rs in cells.values() for r in rs])
+    rank = {v: i for i, v in enumerate(order + sorted(labels - set(order)))}
+    return sorted({(m, v) for m, v, _ in cells}, key=lambda f: (morph_rank(f[0]), rank[f[1]]))
+
+
+def family(cells: dict, morph: str, label: str) -> dict[int, list[Run]]:
+    """{until: runs} of one family."""
+    return {u: rs for (m, v, u), rs in cells.items() if (m, v) == (morph, label)}
+
+
+def borrowed(cells: dict, reference: int) -> list[str]:
+    """Notes on the families whose reference runs are another variant's (see :func:`by_cell`)."""
+    notes = []
+    for morph, label in families(cells):
+        refs = cells.get((morph, label, reference), [])
+        others = sorted({r.variant_label for r in refs} - {label})
+        if others:
+            notes.append(f"{morph} {label}: no reference of its own; its reference is {'; '.join(others)} "
+                         "(the same but for the growth schedule)")
+    return notes
 
 
 def final_values(runs: list[Run], column: str) -> list[float]:
@@ -45,18 +114,20 @@ def final_values(runs: list[Run], column: str) -> list[float]:
     return [r.rows[-1][column] for r in runs if r.complete]
 
 
-def stats_rows(runs: list[Run], column: str, reference: int, alpha: float) -> list[dict]:
-    """Per morphology x setting: n, median, quartiles; against the reference U, p, Holm p, A12."""
-    cells = by_cell(runs)
+def stats_rows(cells: dict, column: str, reference: int, alpha: float) -> list[dict]:
+    """Per family x setting: n, median, quartiles; against the family's reference U, p, Holm p, A12.
+
+    ``cells`` as from :func:`by_cell`. Holm corrects over the growth settings of one family.
+    """
     rows = []
-    for morph in morph_order(m for m, _ in cells):
-        settings = sorted(u for m, u in cells if m == morph)
-        ref = final_values(cells.get((morph, reference), []), column)
+    for morph, label in families(cells):
+        mine = family(cells, morph, label)
+        ref = final_values(mine.get(reference, []), column)
         block = []
-        for until in settings:
-            values = final_values(cells[(morph, until)], column)
-            row = {"morph": morph, "until": until, "setting": setting_label(until, reference),
-                   **describe(values), "excluded": sum(not r.complete for r in cells[(morph, until)])}
+        for until in sorted(mine):
+            values = final_values(mine[until], column)
+            row = {"morph": morph, "variant": label, "until": until, "setting": setting_label(until, reference),
+                   **describe(values), "excluded": sum(not r.complete for r in mine[until])}
             if until != reference:
                 c = compare(values, ref)
                 row.update(u=c.u, p=c.p, a12=c.a12)
@@ -80,26 +151,29 @@ def end_of_development(runs: list[Run], column: str, reference: int) -> tuple[li
         if not run.complete or run.until == reference:
             continue
         if run.until >= len(run.rows):
-            notes.add(f"{run.morph} G={run.until}: development ends after the last generation "
+            where = f"{run.morph} {run.variant_label + ' ' if run.variant_label else ''}G={run.until}"
+            notes.add(f"{where}: development ends after the last generation "
                       f"({len(run.rows)} generations); not in Fig. 4")
             continue
         at_end, final = run.rows[run.until][column], run.rows[-1][column]
-        rows.append({"morph": run.morph, "until": run.until, "seed": run.seed, "run": run.run,
-                     "generation": run.until, "best_at_end": at_end, "final_best": final,
+        rows.append({"morph": run.morph, "variant": run.variant_label, "until": run.until, "seed": run.seed,
+                     "run": run.run, "generation": run.until, "best_at_end": at_end, "final_best": final,
                      "relative_pct": 100.0 * at_end / final if final != 0 else math.nan})
-    rows.sort(key=lambda r: (morph_rank(r["morph"]), r["until"], r["seed"]))
+    rank = {v: i for i, v in enumerate(variant_order(runs))}
+    rows.sort(key=lambda r: (morph_rank(r["morph"]), rank[r["variant"]], r["until"], r["seed"]))
     return rows, sorted(notes)
 
 
 def group(rows: list[dict], key: str, value: str) -> dict:
-    """{(morph, until): np.array of ``value``} from rows with a ``key`` column."""
+    """{(morph, variant, until): np.array of ``value``} from rows with a ``key`` column."""
     out: dict = defaultdict(list)
     for r in rows:
-        out[(r["morph"], r[key])].append(r[value])
+        out[(r["morph"], r.get("variant", ""), r[key])].append(r[value])
     return {k: np.asarray(v, dtype=float) for k, v in out.items()}
 
 
 def write_csv(rows: list[dict], fields: list[str], path: Path) -> Path:
+    """``rows`` as CSV with ``fields`` as columns (floats with 10 significant digits, NaN empty)."""
     with open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=fields)
         writer.writeheader()

@@ -1,0 +1,213 @@
+"""Variants: what tells a study's runs apart besides morphology, growth.until and seed.
+
+A run's *setup* is what it was configured with: ``.hydra/config.yaml``, the Hydra choices
+(``.hydra/hydra.yaml``) and the overrides (``.hydra/overrides.yaml``). Candidate keys are
+every overridden key, every config-group choice and ``generations``; the *variant keys* are
+the candidates whose values differ between runs, plus the ones asked for (``--by``). Each
+run's variant is its value for each variant key, e.g. ``learner=multineat, sim.servo=pd``;
+every variant has its own reference and its own family of tests.
+
+Never variant keys: ``seed``, ``growth.until`` and ``morph`` (the study's own dimensions),
+``hydra`` (where and how jobs ran) and the ``ignore`` setting's keys (settings that do not
+change a run's result: progress, recording, evaluator). ``growth`` keys are compared among
+the growth runs only: the reference grows nothing, so ``growth=none`` against
+``growth=linear`` is not a variant.
+"""
+from __future__ import annotations
+
+import json
+import math
+
+from morphdev.config import ConfigError
+
+NONE = "-"  # the value of a key a run does not have
+STUDY_KEYS = ("seed", "growth.until", "morph")
+DEFAULT_IGNORE = ("progress", "record", "evaluator")  # how a run is shown, recorded and spread over cores
+
+
+def is_growth(key: str) -> bool:
+    """A key of the growth schedule (its choice or one of its settings)."""
+    return key == "growth" or key.startswith(("growth.", "growth/"))
+
+
+def _under(key: str, prefix: str) -> bool:
+    return key == prefix or key.startswith((prefix + ".", prefix + "/"))
+
+
+def excluded(key: str, ignore) -> bool:
+    """A key that never makes a variant (the study's dimensions, Hydra's own, ignored ones)."""
+    return key in STUDY_KEYS or _under(key, "hydra") or any(_under(key, p) for p in ignore)
+
+
+def fmt(value) -> str:
+    """A config value as text, the same whether it came from a config file or an override."""
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float) and value.is_integer() and not math.isinf(value):
+        return str(int(value)) if abs(value) < 2**53 else repr(value)
+    if isinstance(value, (list, dict)):
+        return json.dumps(value, sort_keys=True, separators=(",", ":"))
+    return str(value)
+
+
+def literal(text: str):
+    """An override's value as Hydra would type it (int, float, bool, null or text)."""
+    low = text.strip().lower()
+    if low in ("true", "false"):
+        return low == "true"
+    if low in ("null", "none", "~"):
+        return None
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text.strip().strip("'\"")
+
+
+def override_items(lines) -> dict[str, str]:
+    """``[+|++|~]key[=value]`` lines as {key: value} (a deletion ``~key`` has value None)."""
+    out: dict[str, str] = {}
+    for line in lines or []:
+        key, sep, value = str(line).partition("=")
+        key = key.lstrip("+~").split("@", 1)[0].strip()
+        if key:
+            out[key] = value if sep else None
+    return out
+
+
+def _lookup(config: dict, key: str):
+    node = config
+    for part in key.split("."):
+        if not isinstance(node, dict) or part not in node:
+            return NONE
+        node = node[part]
+    return node
+
+
+def _flatten(node, prefix: str = "") -> dict[str, str]:
+    if isinstance(node, dict) and node:
+        out = {}
+        for k, v in node.items():
+            out.update(_flatten(v, f"{prefix}.{k}" if prefix else str(k)))
+        return out
+    return {prefix: fmt(node)} if prefix else {}
+
+
+class RunSetup:
+    """A run directory's setup: its config, Hydra choices and overrides.
+
+    ``pending`` marks a job of the design that never wrote its directory: its config is the
+    sweep's base config (``multirun.yaml``), on which its overrides are not applied yet.
+    """
+
+    def __init__(self, config: dict, choices: dict, overrides: dict, pending: bool = False):
+        self.config, self.choices, self.overrides, self.pending = config or {}, choices or {}, overrides, pending
+
+    def fixed_keys(self) -> list[str]:
+        """Keys that are variant keys whatever the values: none for a run directory."""
+        return []
+
+    def candidates(self) -> list[str]:
+        """Keys that become variant keys where their values differ between runs."""
+        return list(dict.fromkeys([*self.overrides, *self.choices, "generations"]))
+
+    def value(self, key: str) -> str:
+        """This run's value for ``key`` as text; :data:`NONE` if it has none."""
+        if self.pending and key in self.overrides:
+            raw = self.overrides[key]
+            return NONE if raw is None else fmt(literal(raw))
+        if key in self.choices:
+            return NONE if self.choices[key] is None else str(self.choices[key])
+        node = _lookup(self.config, key)
+        if isinstance(node, dict):
+            # a config group written without Hydra's choices: its name tells the option
+            return str(node["name"]) if "name" in node else fmt(node)
+        return node if node is NONE else fmt(node)
+
+    def leaves(self) -> dict[str, str]:
+        """Every leaf of the config, ``{"sim.revolute_kp": "5", ...}`` (empty when pending)."""
+        return {} if self.pending else _flatten(self.config)
+
+
+class TableSetup:
+    """A run read back from ``runs.csv``: its variant columns are all there is."""
+
+    def __init__(self, columns: dict[str, str], generations: int):
+        self.columns, self.generations = columns, generations
+
+    def fixed_keys(self) -> list[str]:
+        """The variant columns: chosen when the runs.csv was written, so kept all."""
+        return list(self.columns)
+
+    def candidates(self) -> list[str]:
+        """``generations`` (from ``generations_expected``): studies of other lengths never pool."""
+        return ["generations"]
+
+    def value(self, key: str) -> str:
+        if key in self.columns:
+            return self.columns[key]
+        return str(self.generations) if key == "generations" else NONE
+
+    def leaves(self) -> dict[str, str]:
+        return {}
+
+
+def label(variant: dict[str, str]) -> str:
+    """``learner=multineat, sim.servo=pd``; empty for a study without variant keys."""
+    return ", ".join(f"{k}={v}" for k, v in variant.items())
+
+
+def natural(value: str) -> tuple:
+    """Sort key: numbers by value before text, text alphabetically."""
+    try:
+        return (0, float(value), "")
+    except ValueError:
+        return (1, 0.0, value)
+
+
+def _differs(runs, key: str, reference: int) -> bool:
+    pool = [r for r in runs if r.setup is not None and not (is_growth(key) and r.until == reference)]
+    return len({r.setup.value(key) for r in pool}) > 1
+
+
+def assign(runs, by=(), ignore=DEFAULT_IGNORE, reference: int = 0) -> tuple[list[str], list[str]]:
+    """Set every run's ``variant``; return the variant keys and notes for the report.
+
+    The keys: those in ``by`` (in that order), then a ``runs.csv``'s variant columns, then the
+    candidates whose values differ between runs (alphabetically). A note names the config
+    leaves that differ between runs without being variant keys (a changed default between
+    two sweeps, say): they are pooled unless given with ``by``.
+    """
+    with_setup = [r for r in runs if r.setup is not None]
+    for key in by:
+        if all(r.setup.value(key) == NONE for r in with_setup):
+            known = sorted(k for k in {k for r in with_setup for k in r.setup.candidates() + r.setup.fixed_keys()}
+                           if not excluded(k, ()))
+            raise ConfigError(f"--by {key}: no run has that key (overridden or chosen here: {', '.join(known)})")
+    keys = list(dict.fromkeys([*by, *(k for r in with_setup for k in r.setup.fixed_keys())]))
+    candidates = dict.fromkeys(k for r in with_setup for k in r.setup.candidates())
+    keys += sorted(k for k in candidates if k not in keys and not excluded(k, ignore) and _differs(runs, k, reference))
+    for run in runs:
+        run.variant = {k: run.setup.value(k) if run.setup is not None else NONE for k in keys}
+    return keys, _unexplained(with_setup, keys, ignore, reference)
+
+
+def _unexplained(runs, keys: list[str], ignore, reference: int) -> list[str]:
+    leaves = [(r, r.setup.leaves()) for r in runs]
+    names = dict.fromkeys(k for _, ls in leaves for k in ls)
+    differ = []
+    for name in names:
+        # morph.* follows the morphology; a leaf below a variant key (learner.*) follows that key
+        if excluded(name, ignore) or _under(name, "morph") or any(_under(name, k) for k in keys):
+            continue
+        pool = [ls for r, ls in leaves if ls and not (is_growth(name) and r.until == reference)]
+        if len({ls.get(name, NONE) for ls in pool}) > 1:
+            differ.append(name)
+    if not differ:
+        return []
+    shown = ", ".join(differ[:8]) + (f" and {len(differ) - 8} more" if len(differ) > 8 else "")
+    return [f"the runs' configs also differ in {shown}, which no override or choice sets: those runs are "
+            "pooled; `--by KEY` compares them as variants"]
