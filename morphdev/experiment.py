@@ -27,7 +27,7 @@ from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .registry import get_plugin_manager, get_registry
 from . import checkpoint
-from .rundir import RunDir, read_json
+from .rundir import RunDir, history_fields, read_json
 
 GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
 N_INPUTS = 2  # the open-loop inputs: sine and bias
@@ -136,7 +136,8 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
         print(f"morphdev: resuming {out.path} after generation {saved['generation']}", flush=True)
         for row in rows if recorder else ():
             recorder.generation(row)
-    out.write_history(rows)  # the header (and, on resume, the checkpoint's rows)
+    fields = history_fields(learner.history_columns)
+    out.write_history(rows, fields)  # the header (and, on resume, the checkpoint's rows)
     started = time.perf_counter()
     last_saved = first - 1
     try:
@@ -157,8 +158,9 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
                 })
             row = history_row(g, stage, morphology.growth_quantity(stage), result, best_ever, evaluations,
                               time.perf_counter() - t0)
+            row.update(learner_values(learner))
             rows.append(row)
-            out.append_history(row)
+            out.append_history(row, fields)
             checkpoint.save(out.path, {
                 "fingerprint": fp, "generation": g, "learner": _learner_state(learner),
                 "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations, "best_ever": best_ever,
@@ -212,6 +214,17 @@ def history_row(g: int, stage: float, grown: float, result, best_ever: float, ev
         "mean": float(np.mean(fit)), "q25": float(np.percentile(fit, 25)), "q75": float(np.percentile(fit, 75)),
         "evaluations": evaluations, "unstable": int(result.unstable.sum()), "wall_s": round(wall, 3),
     }
+
+
+def learner_values(learner) -> dict:
+    """The learner's own history.csv values for the generation just told, checked against
+    the columns it declared (a mismatch would shift or drop cells of history.csv)."""
+    values = learner.history_values()
+    if set(values) != set(learner.history_columns):
+        raise RuntimeError(f"{type(learner).__name__}.history_values() returned {sorted(values)}; "
+                           f"its history_columns are {list(learner.history_columns)}")
+    # numpy scalars as plain numbers: history.csv writes repr(), the checkpoint JSON
+    return {k: values[k].item() if hasattr(values[k], "item") else values[k] for k in learner.history_columns}
 
 
 def _record(recorder, evaluator, body, result, row: dict, last: bool) -> None:

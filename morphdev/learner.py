@@ -39,7 +39,13 @@ class Learner(ABC):
     Constructed as ``cls(config, n_inputs, n_outputs, seed)``. ``ask`` then ``tell`` once per
     generation, in that order. ``state``/``load_state`` round-trip everything needed to
     continue bit-identically, as JSON-compatible data (numbers, strings, lists, dicts).
+
+    A learner may contribute columns to history.csv: it names them in
+    :attr:`history_columns` and returns their values from :meth:`history_values`.
     """
+
+    #: Extra per-generation columns of history.csv, in order, after the core's own.
+    history_columns: tuple[str, ...] = ()
 
     def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
         self.config = config
@@ -66,6 +72,15 @@ class Learner(ABC):
     @abstractmethod
     def controller_from(cls, data: dict) -> Candidates:
         """Rebuild a one-controller :class:`Candidates` from :meth:`best`'s data."""
+
+    def history_values(self) -> dict[str, Any]:
+        """This learner's history.csv values for the generation just told.
+
+        Called by the generation loop after each ``tell``: a dict with exactly the names of
+        :attr:`history_columns` as keys and plain numbers (int, float) as values. They are
+        stored with the row (in the checkpoint too), so they need not be part of ``state``.
+        """
+        return {}
 
     def state(self) -> dict:
         """Everything needed to resume, as JSON-compatible data."""

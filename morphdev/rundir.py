@@ -5,12 +5,22 @@ import csv
 import json
 import os
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
+#: The core's columns of history.csv; a learner may add its own after them (:func:`history_fields`).
 HISTORY_FIELDS = [
     "generation", "stage", "leg_length_m", "best", "best_ever", "median", "mean", "q25", "q75",
     "evaluations", "unstable", "wall_s",
 ]
+
+
+def history_fields(extra: Sequence[str] = ()) -> list[str]:
+    """history.csv's columns: :data:`HISTORY_FIELDS`, then ``extra`` (e.g. a learner's)."""
+    fields = [*HISTORY_FIELDS, *extra]
+    clashes = sorted({f for f in fields if fields.count(f) > 1})
+    if clashes:
+        raise ValueError(f"history.csv columns named twice: {', '.join(clashes)}")
+    return fields
 
 
 def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
@@ -52,24 +62,28 @@ class RunDir:
     def history(self) -> Path:
         return self.path / "history.csv"
 
-    def write_history(self, rows: list[dict]) -> None:
-        """Rewrite the whole history atomically (a few hundred rows: cheap, never torn)."""
+    def write_history(self, rows: list[dict], fields: Sequence[str] = HISTORY_FIELDS) -> None:
+        """Rewrite the whole history atomically (a few hundred rows: cheap, never torn).
+
+        ``fields`` are the columns (:func:`history_fields`); a row lacking one (a checkpoint
+        written before a learner had that column) gets an empty cell.
+        """
         tmp = self.history.with_name("history.csv.tmp")
         with open(tmp, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=HISTORY_FIELDS)
+            writer = csv.DictWriter(fh, fieldnames=list(fields))
             writer.writeheader()
             for row in rows:
-                writer.writerow({k: _fmt(row[k]) for k in HISTORY_FIELDS})
+                writer.writerow(_cells(row, fields))
         os.replace(tmp, self.history)
 
-    def append_history(self, row: dict) -> None:
-        """Add one generation's row (after :meth:`write_history` started the file).
+    def append_history(self, row: dict, fields: Sequence[str] = HISTORY_FIELDS) -> None:
+        """Add one generation's row (after :meth:`write_history` started the file, same ``fields``).
 
         A torn last line after a crash is harmless: resume rewrites the file from the
         checkpoint's rows before it appends again.
         """
         with open(self.history, "a", newline="") as fh:
-            csv.DictWriter(fh, fieldnames=HISTORY_FIELDS).writerow({k: _fmt(row[k]) for k in HISTORY_FIELDS})
+            csv.DictWriter(fh, fieldnames=list(fields)).writerow(_cells(row, fields))
 
     def read_history(self) -> list[dict]:
         if not self.history.exists():
@@ -82,6 +96,10 @@ class RunDir:
 
     def write_summary(self, data: dict) -> None:
         write_json(self.path / "summary.json", data)
+
+
+def _cells(row: dict, fields: Sequence[str]) -> dict:
+    return {k: _fmt(row.get(k, "")) for k in fields}
 
 
 def _fmt(value: Any) -> Any:

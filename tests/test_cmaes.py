@@ -92,6 +92,20 @@ def test_state_json_round_trip_continues_bit_identically():
     assert np.array_equal(resumed.es.C, straight.es.C)
 
 
+def test_history_column_is_the_step_size_each_generation_was_drawn_with():
+    learner = make(sigma=0.3)
+    assert learner.history_columns == ("sigma",)
+    with pytest.raises(RuntimeError):
+        learner.history_values()
+    sigmas = []
+    for _ in range(4):
+        before = float(learner.es.sigma)
+        generation(learner)
+        sigmas.append(learner.history_values()["sigma"])
+        assert sigmas[-1] == before and float(learner.es.sigma) != before  # tell adapts it for the next
+    assert sigmas[0] == 0.3
+
+
 def test_load_state_refuses_another_learner():
     state = make(seed=1).state()
     with pytest.raises(ValueError, match="dimension|seed"):

@@ -5,6 +5,7 @@ test runs the real MuJoCo backend.
 """
 from __future__ import annotations
 
+import csv
 import dataclasses
 import json
 import math
@@ -54,7 +55,7 @@ def run(learner: NeatLearner, generations: int) -> list[np.ndarray]:
 @pytest.fixture(scope="module")
 def evolved() -> NeatLearner:
     """A learner after enough generations to have hidden nodes and recurrent links."""
-    learner = make(population=30, seed=4)
+    learner = make(population=30, seed=6)  # a seed whose population has cycles by then
     run(learner, 12)
     return learner
 
@@ -111,6 +112,74 @@ def test_generated_neat_config_follows_the_settings():
         assert all(-1.0 <= c.weight <= 1.0 for c in g.connections.values())
         assert all(n.activation == "usigmoid" and n.bias == 0.0 and n.response == 1.0 for n in g.nodes.values())
     assert NeatLearner.library_version() == "2.0.0"
+
+
+# The authors' MultiNEAT values (spec/AUTHORS-SCENES.md) that neat-python or the plugin can
+# hold, and where each one ends up; docs/learners.md explains the rest.
+AUTHORS_MAPPED = [
+    ("PopulationSize", 50, lambda nc, cfg: nc.pop_size),
+    ("CompatTreshold", 2.0, lambda nc, cfg: nc.species_set_config.compatibility_threshold),
+    ("WeightDiffCoeff", 2.0, lambda nc, cfg: nc.genome_config.compatibility_weight_coefficient),
+    ("BiasDiffCoeff", 2.0, lambda nc, cfg: nc.genome_config.compatibility_weight_coefficient),
+    ("DisjointCoeff", 1.0, lambda nc, cfg: nc.genome_config.compatibility_disjoint_coefficient),
+    ("ExcessCoeff", 1.0, lambda nc, cfg: nc.genome_config.compatibility_disjoint_coefficient),
+    ("DynamicCompatibility", True, lambda nc, cfg: cfg.dynamic_compatibility),
+    ("MinSpecies", 2, lambda nc, cfg: cfg.min_species),
+    ("MaxSpecies", 7, lambda nc, cfg: cfg.max_species),
+    ("CompatTresholdModifier", 0.1, lambda nc, cfg: cfg.compatibility_modifier),
+    ("SurvivalRate", 0.3, lambda nc, cfg: nc.reproduction_config.survival_threshold),
+    ("EliteFraction", 0.02, lambda nc, cfg: nc.reproduction_config.elitism / nc.pop_size),
+    ("SpeciesDropoffAge", 50, lambda nc, cfg: nc.stagnation_config.max_stagnation),
+    ("MutateAddLinkProb", 0.5, lambda nc, cfg: nc.genome_config.conn_add_prob),
+    ("MutateAddNeuronProb", 0.5, lambda nc, cfg: nc.genome_config.node_add_prob),
+    ("MutateRemLinkProb", 0.01, lambda nc, cfg: nc.genome_config.conn_delete_prob),
+    ("MutateRemSimpleNeuronProb", 0.0, lambda nc, cfg: nc.genome_config.node_delete_prob),
+    ("WeightMutationRate", 0.9, lambda nc, cfg: nc.genome_config.weight_mutate_rate),
+    ("MutateWeightsSevereProb", 0.1, lambda nc, cfg: nc.genome_config.weight_replace_rate),
+    # a re-drawn weight comes from the initial distribution, uniform in mean +- 2 stdev
+    ("WeightReplacementMaxPower", 1.0, lambda nc, cfg: 2 * nc.genome_config.weight_init_stdev),
+    ("WeightMutationMaxPower", 1.0, lambda nc, cfg: nc.genome_config.weight_mutate_power * math.sqrt(3)),
+    ("MaxWeight", 10.0, lambda nc, cfg: nc.genome_config.weight_max_value),
+    ("-MaxWeight", -10.0, lambda nc, cfg: nc.genome_config.weight_min_value),
+    ("MaxNeuronBias", 10.0, lambda nc, cfg: nc.genome_config.bias_max_value),
+    ("MinNeuronBias", -10.0, lambda nc, cfg: nc.genome_config.bias_min_value),
+    ("MinActivationA", 1.0, lambda nc, cfg: nc.genome_config.response_min_value),
+    ("MaxActivationA", 1.0, lambda nc, cfg: nc.genome_config.response_max_value),
+    ("MutateActivationAProb", 0.0, lambda nc, cfg: nc.genome_config.response_mutate_rate),
+    ("ActivationFunction_UnsignedSigmoid_Prob", 1.0,
+     lambda nc, cfg: float(nc.genome_config.activation_options == ["usigmoid"])),
+    ("MutateNeuronActivationTypeProb (unset: 0)", 0.0, lambda nc, cfg: nc.genome_config.activation_mutate_rate),
+    # MultiNEAT 0.12 never applies KillWorstSpeciesEach (tests/test_multineat.py): neither does the plugin
+    ("KillWorstSpeciesEach (inert in MultiNEAT 0.12)", 0, lambda nc, cfg: cfg.kill_worst_species_each),
+]
+
+
+@pytest.mark.parametrize("name, value, where", AUTHORS_MAPPED, ids=[m[0] for m in AUTHORS_MAPPED])
+def test_defaults_map_the_authors_values(name, value, where):
+    learner = get_registry().build("learner", "neat", {}, n_inputs=2, n_outputs=8, seed=0)
+    assert where(learner.neat_config, learner.config) == pytest.approx(value, rel=1e-5), name
+
+
+def test_weight_coefficient_gives_multineats_distance_for_genomes_of_one_structure():
+    """compatibility_weight_coefficient 2.0 is WeightDiffCoeff 2.0 and BiasDiffCoeff 2.0: for
+    genomes with the same links and nodes both libraries compute the same distance."""
+    mn = get_registry().build("learner", "multineat", {}, prefix="learner", n_inputs=2, n_outputs=8, seed=3)
+    a, b = [g for s in mn.population.Species for g in s.Individuals][:2]
+    ours = make(n_outputs=8)
+    key = {1: -1, 2: -2, **{3 + j: j for j in range(8)}}  # MultiNEAT's neuron ids -> neat-python's keys
+
+    def as_neat(genome):
+        g = genome_from_data(genome_to_data(next(iter(ours.population.values()))), ours.neat_config.genome_config)
+        for link in genome.LinkGenes:
+            g.connections[(key[link.FromNeuronID], key[link.ToNeuronID])].weight = link.Weight
+        for n in genome.NeuronGenes:
+            if key[n.ID] >= 0:
+                g.nodes[key[n.ID]].bias = n.Bias
+        return g
+
+    expected = a.CompatibilityDistance(b, mn.parameters)
+    assert expected > 0.5  # weights and biases differ
+    assert as_neat(a).distance(as_neat(b), ours.neat_config.genome_config) == pytest.approx(expected, rel=1e-12)
 
 
 def test_usigmoid_is_the_unsigned_sigmoid_and_neat_sigmoid_is_steeper():
@@ -275,6 +344,72 @@ def test_tell_checks_its_input():
         learner.tell(np.zeros(5))
     with pytest.raises(ValueError, match="finite"):
         learner.tell(np.array([0, 1, 2, np.nan, 4, 5.0]))
+
+
+# ---------------------------------------------------------------------------- history.csv columns
+def check_species_columns(rows: list[dict], modifier: float, floor: float, low: int, high: int) -> None:
+    """Each generation's threshold is the last one moved by ``modifier`` towards [low, high]
+    species; species only disappear as counted in species_removed."""
+    for r in rows:
+        assert isinstance(r["species"], int) and r["species"] >= 1 and r["compat_threshold"] > 0
+        assert 0 <= r["species_removed"] <= r["species"]
+    for prev, cur in zip(rows, rows[1:]):
+        step = modifier if prev["species"] > high else -modifier if prev["species"] < low else 0.0
+        assert cur["compat_threshold"] == pytest.approx(max(prev["compat_threshold"] + step, floor), abs=1e-12)
+        assert cur["species"] >= prev["species"] - prev["species_removed"]
+
+
+@pytest.mark.parametrize("section, direction", [
+    ({"compatibility_threshold": 0.3}, +1),  # more than 7 species: the threshold rises
+    # every distance 0: one species, so the threshold falls to min_compatibility_threshold 0.2
+    ({"compatibility_threshold": 0.5, "compatibility_weight_coefficient": 0.0,
+      "compatibility_disjoint_coefficient": 0.0}, -1),
+], ids=["rising", "falling-to-floor"])
+def test_history_values_follow_the_dynamic_threshold(section, direction):
+    learner = make(population=30, seed=2, **section)
+    with pytest.raises(RuntimeError):
+        learner.history_values()
+    rows = []
+    for _ in range(8):
+        out = learner.ask().outputs(INPUTS)
+        learner.tell(toy_fitness(out))
+        rows.append(learner.history_values())
+    assert all(list(r) == list(learner.history_columns) for r in rows)
+    check_species_columns(rows, modifier=0.1, floor=0.2, low=2, high=7)
+    thresholds = [r["compat_threshold"] for r in rows]
+    assert thresholds[0] == section["compatibility_threshold"]
+    assert np.sign(thresholds[-1] - thresholds[0]) == direction
+    if direction < 0:
+        assert thresholds[-1] == pytest.approx(0.2) and all(r["species"] == 1 for r in rows)
+
+
+@pytest.mark.parametrize("each", [0, 2])
+def test_species_removed_counts_the_killed_species(each):
+    # a low threshold: every genome its own species, so none dies any other way in 6 generations
+    learner = make(population=30, seed=2, compatibility_threshold=0.3, kill_worst_species_each=each, kill_worst_age=1)
+    removed = []
+    for _ in range(6):
+        out = learner.ask().outputs(INPUTS)
+        learner.tell(toy_fitness(out))
+        removed.append(learner.history_values()["species_removed"])
+    assert removed == ([0, 0, 1, 0, 1, 0] if each else [0] * 6)
+
+
+def test_short_run_writes_the_learner_columns(tmp_path):
+    from tests.conftest import run_cli
+
+    run = tmp_path / "run"
+    out = run_cli("learner=neat", "generations=4", "learner.population=8", "growth.until=2", "record=false",
+                  f"hydra.run.dir={run}", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr[-3000:]
+    with open(run / "history.csv", newline="") as fh:
+        reader = csv.DictReader(fh)
+        rows = list(reader)
+    assert reader.fieldnames[-3:] == ["species", "compat_threshold", "species_removed"]
+    typed = [{"species": int(r["species"]), "compat_threshold": float(r["compat_threshold"]),
+              "species_removed": int(r["species_removed"])} for r in rows]
+    assert len(typed) == 4 and typed[0]["compat_threshold"] == 2.0
+    check_species_columns(typed, modifier=0.1, floor=0.2, low=2, high=7)
 
 
 # ---------------------------------------------------------------------------- MuJoCo

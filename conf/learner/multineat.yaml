@@ -1,4 +1,6 @@
 # The paper's learner: MultiNEAT 0.12 with the authors' parameters; see docs/learners.md.
+# The learner applies the authors' whole table (plugins/multineat/authors.py) first; these keys
+# (the same values) and params override it.
 name: multineat
 population: 50
 min_species: 2
@@ -21,11 +23,11 @@ elite_fraction: 0.02
 young_age_threshold: 5
 old_age_threshold: 30
 species_dropoff_age: 50
-kill_worst_species_each: 20
-kill_worst_age: 40
+kill_worst_species_each: 20   # never read by MultiNEAT 0.12
+kill_worst_age: 40           # never read by MultiNEAT 0.12
 weight_range: 1.0       # initial weights uniform in [-1, 1]
 activations: 2          # Flush, Input, then Activate twice per control step
 fitness_offset: 0.0     # added to fitness for MultiNEAT (it treats fitness <= 0 as 1e-10)
 network: numpy          # numpy (compiled, tested equal) | multineat (its own NeuralNetwork)
-params: {}              # any other MultiNEAT.Parameters field, e.g. +learner.params.TournamentSize=4
+params: {}              # any other MultiNEAT.Parameters field (overrides the table), e.g. +learner.params.OldAgePenalty=0.5
 seed: null              # null: the run's seed

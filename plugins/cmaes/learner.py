@@ -52,6 +52,9 @@ class CmaesLearner(Learner):
     ``torch.random.fork_rng`` (torch's global generator is left as it was).
     """
 
+    #: Per-generation column of history.csv (see :meth:`history_values`).
+    history_columns = ("sigma",)
+
     def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
         super().__init__(config, n_inputs, n_outputs, seed)
         _libraries()
@@ -64,6 +67,7 @@ class CmaesLearner(Learner):
         self._asked: np.ndarray | None = None
         self._best_fitness: float | None = None
         self._best_params: np.ndarray | None = None
+        self._sigma: float | None = None
 
     def _new_strategy(self):
         cma, _ = _libraries()
@@ -104,6 +108,7 @@ class CmaesLearner(Learner):
         if fit.shape[0] != self._asked.shape[0]:
             raise ValueError(f"{fit.shape[0]} fitness values for {self._asked.shape[0]} candidates")
         cost = np.where(np.isfinite(fit), -fit, _WORST)
+        self._sigma = float(self.es.sigma)  # the step size these candidates were drawn with
         from .blas import blas_threads
 
         with blas_threads(self.config.blas_threads):
@@ -114,6 +119,12 @@ class CmaesLearner(Learner):
             self._best_params = self._asked[i].copy()
         self._asked = None
         self.generation += 1
+
+    def history_values(self) -> dict:
+        """The generation just told: ``sigma``, the CMA-ES step size its candidates were drawn with."""
+        if self._sigma is None:
+            raise RuntimeError("history_values() before the first tell()")
+        return {"sigma": self._sigma}
 
     def best(self) -> dict:
         params = self._best_params if self._best_params is not None else np.asarray(self.es.mean, dtype=float)

@@ -1,9 +1,11 @@
 """Settings of the MultiNEAT learner (``learner=multineat``), defaulting to the authors' values.
 
-The defaults are the MultiNEAT parameters of the authors' code (spec/PAPER-PROTOCOL.md);
-:data:`PARAMETERS` maps each key to its ``MultiNEAT.Parameters`` field. Any other field of
-``MultiNEAT.Parameters`` can be set through ``params`` (e.g. ``+learner.params.TournamentSize=4``);
-fields not set keep MultiNEAT 0.12's own defaults.
+The learner starts from the authors' whole parameter table (:mod:`.authors`). The named keys
+below override the most used of its fields (:data:`PARAMETERS` maps each key to its
+``MultiNEAT.Parameters`` field; their defaults are read from the table, so the two cannot
+disagree). Any other field, of the table or not, can be set through ``params`` by its
+MultiNEAT name (e.g. ``+learner.params.OldAgePenalty=0.5``); fields the authors did not set
+keep MultiNEAT 0.12's own defaults.
 """
 from __future__ import annotations
 
@@ -12,7 +14,10 @@ from typing import Any, Optional
 
 from morphdev.config import ConfigError, bounded
 
+from .authors import AUTHORS_PARAMETERS
+
 PROB = {"ge": 0.0, "le": 1.0}
+A = AUTHORS_PARAMETERS  # short: the named keys below read their defaults from it
 
 #: config key -> MultiNEAT.Parameters field (MultiNEAT spells "Treshold").
 PARAMETERS = {
@@ -46,29 +51,29 @@ PARAMETERS = {
 class MultineatConfig:
     """``learner=multineat``: MultiNEAT 0.12 with the authors' parameters as defaults."""
 
-    population: int = bounded(50, ge=2, help="PopulationSize (MultiNEAT's per-species rounding lets the actual size drift)")
-    min_species: int = bounded(2, ge=1, help="MinSpecies")
-    max_species: int = bounded(7, ge=1, help="MaxSpecies")
-    dynamic_compatibility: bool = bounded(True, help="DynamicCompatibility")
-    compat_threshold: float = bounded(2.0, gt=0.0, help="CompatTreshold (initial)")
-    survival_rate: float = bounded(0.3, gt=0.0, le=1.0, help="SurvivalRate")
-    crossover_rate: float = bounded(0.6, **PROB, help="CrossoverRate")
-    overall_mutation_rate: float = bounded(0.1, **PROB, help="OverallMutationRate")
-    mutate_add_link_prob: float = bounded(0.5, **PROB, help="MutateAddLinkProb")
-    mutate_add_neuron_prob: float = bounded(0.5, **PROB, help="MutateAddNeuronProb")
-    mutate_rem_link_prob: float = bounded(0.01, **PROB, help="MutateRemLinkProb")
-    recurrent_prob: float = bounded(0.1, **PROB, help="RecurrentProb")
-    mutate_weights_prob: float = bounded(0.5, **PROB, help="MutateWeightsProb")
-    mutate_weights_severe_prob: float = bounded(0.1, **PROB, help="MutateWeightsSevereProb")
-    weight_mutation_rate: float = bounded(0.9, **PROB, help="WeightMutationRate")
-    weight_mutation_max_power: float = bounded(1.0, ge=0.0, help="WeightMutationMaxPower")
-    max_weight: float = bounded(10.0, gt=0.0, help="MaxWeight")
-    elite_fraction: float = bounded(0.02, **PROB, help="EliteFraction")
-    young_age_threshold: int = bounded(5, ge=0, help="YoungAgeTreshold")
-    old_age_threshold: int = bounded(30, ge=0, help="OldAgeTreshold")
-    species_dropoff_age: int = bounded(50, ge=0, help="SpeciesDropoffAge")
-    kill_worst_species_each: int = bounded(20, ge=0, help="KillWorstSpeciesEach")
-    kill_worst_age: int = bounded(40, ge=0, help="KillWorstAge")
+    population: int = bounded(A["PopulationSize"], ge=2, help="PopulationSize (MultiNEAT's per-species rounding lets the actual size drift)")
+    min_species: int = bounded(A["MinSpecies"], ge=1, help="MinSpecies")
+    max_species: int = bounded(A["MaxSpecies"], ge=1, help="MaxSpecies")
+    dynamic_compatibility: bool = bounded(A["DynamicCompatibility"], help="DynamicCompatibility")
+    compat_threshold: float = bounded(A["CompatTreshold"], gt=0.0, help="CompatTreshold (initial)")
+    survival_rate: float = bounded(A["SurvivalRate"], gt=0.0, le=1.0, help="SurvivalRate")
+    crossover_rate: float = bounded(A["CrossoverRate"], **PROB, help="CrossoverRate")
+    overall_mutation_rate: float = bounded(A["OverallMutationRate"], **PROB, help="OverallMutationRate")
+    mutate_add_link_prob: float = bounded(A["MutateAddLinkProb"], **PROB, help="MutateAddLinkProb")
+    mutate_add_neuron_prob: float = bounded(A["MutateAddNeuronProb"], **PROB, help="MutateAddNeuronProb")
+    mutate_rem_link_prob: float = bounded(A["MutateRemLinkProb"], **PROB, help="MutateRemLinkProb")
+    recurrent_prob: float = bounded(A["RecurrentProb"], **PROB, help="RecurrentProb")
+    mutate_weights_prob: float = bounded(A["MutateWeightsProb"], **PROB, help="MutateWeightsProb")
+    mutate_weights_severe_prob: float = bounded(A["MutateWeightsSevereProb"], **PROB, help="MutateWeightsSevereProb")
+    weight_mutation_rate: float = bounded(A["WeightMutationRate"], **PROB, help="WeightMutationRate")
+    weight_mutation_max_power: float = bounded(A["WeightMutationMaxPower"], ge=0.0, help="WeightMutationMaxPower")
+    max_weight: float = bounded(A["MaxWeight"], gt=0.0, help="MaxWeight")
+    elite_fraction: float = bounded(A["EliteFraction"], **PROB, help="EliteFraction")
+    young_age_threshold: int = bounded(A["YoungAgeTreshold"], ge=0, help="YoungAgeTreshold")
+    old_age_threshold: int = bounded(A["OldAgeTreshold"], ge=0, help="OldAgeTreshold")
+    species_dropoff_age: int = bounded(A["SpeciesDropoffAge"], ge=0, help="SpeciesDropoffAge")
+    kill_worst_species_each: int = bounded(A["KillWorstSpeciesEach"], ge=0, help="KillWorstSpeciesEach (MultiNEAT 0.12 never reads it)")
+    kill_worst_age: int = bounded(A["KillWorstAge"], ge=0, help="KillWorstAge (MultiNEAT 0.12 never reads it)")
     weight_range: float = bounded(1.0, gt=0.0, help="initial weights uniform in [-r, r] (Population's randomization range)")
     activations: int = bounded(2, ge=1, help="Activate() calls per control step after Flush and Input (authors: 2)")
     fitness_offset: float = bounded(
@@ -76,7 +81,7 @@ class MultineatConfig:
     )
     network: str = bounded("numpy", choices=["numpy", "multineat"],
                            help="numpy: compiled arrays (tested equal to MultiNEAT's); multineat: its own NeuralNetwork")
-    params: dict[str, Any] = bounded({}, help="any other MultiNEAT.Parameters field by its MultiNEAT name")
+    params: dict[str, Any] = bounded({}, help="any other MultiNEAT.Parameters field by its MultiNEAT name (overrides the authors' table)")
     seed: Optional[int] = bounded(None, ge=0, help="learner seed; null: the run's seed")
 
     def check(self, prefix: str) -> None:

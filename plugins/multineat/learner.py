@@ -24,6 +24,7 @@ import numpy as np
 from morphdev.config import ConfigError
 from morphdev.learner import Candidates, Learner
 
+from .authors import AUTHORS_PARAMETERS
 from .config import PARAMETERS
 from .network import CompiledNetwork, genome_data
 
@@ -104,6 +105,9 @@ class MultineatLearner(Learner):
     is seeded with the run's seed.
     """
 
+    #: Per-generation columns of history.csv (see :meth:`history_values`).
+    history_columns = ("species", "compat_threshold", "species_removed")
+
     def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
         super().__init__(config, n_inputs, n_outputs, seed)
         self.neat = import_multineat()
@@ -114,17 +118,19 @@ class MultineatLearner(Learner):
         self.told: list[list[float]] = []
         self._asked: list[Any] | None = None
         self._best: dict | None = None
+        self._columns: dict | None = None
 
     def _parameters(self):
-        neat = self.neat
-        p = neat.Parameters()
+        """MultiNEAT.Parameters: the authors' table, then the named keys, then ``params``."""
+        p = self.neat.Parameters()
+        for field, value in AUTHORS_PARAMETERS.items():
+            setattr(p, field, value)
         for key, field in PARAMETERS.items():
             setattr(p, field, getattr(self.config, key))
         for field, value in self.config.params.items():
             if not hasattr(p, field):
                 raise ConfigError(f"learner.params.{field}: not a MultiNEAT.Parameters field")
             setattr(p, field, value)
-        # Unsigned sigmoid everywhere, as the authors' genomes (MultiNEAT's default too).
         return p
 
     def _new_population(self):
@@ -162,9 +168,23 @@ class MultineatLearner(Learner):
             g.SetFitness(f + offset)
             g.SetEvaluated()
         self._asked = None  # Epoch replaces the genomes: the references are stale after it
+        # Species and threshold of the population just told; Epoch moves the threshold for the next.
+        before = {s.ID() for s in self.population.Species}
+        threshold = float(self.population.Parameters.CompatTreshold)
         self.population.Epoch()
+        after = {s.ID() for s in self.population.Species}
+        self._columns = {"species": len(before), "compat_threshold": threshold,
+                         "species_removed": len(before - after)}
         self.told.append(fit)
         self.generation += 1
+
+    def history_values(self) -> dict:
+        """The generation just told: its number of species, the compatibility threshold its
+        genomes were divided into species with, and how many of those species have no
+        member left in the next population."""
+        if self._columns is None:
+            raise RuntimeError("history_values() before the first tell()")
+        return dict(self._columns)
 
     def best(self) -> dict:
         if self._best is None:
@@ -213,7 +233,7 @@ class MultineatLearner(Learner):
         if state["seed"] != self.learner_seed:
             raise ValueError(f"MultiNEAT state of seed {state['seed']}; this learner has seed {self.learner_seed}")
         self.population = self._new_population()
-        self.generation, self.told, self._asked, self._best = 0, [], None, None
+        self.generation, self.told, self._asked, self._best, self._columns = 0, [], None, None, None
         for fit in state["told"]:
             self._tell([float(f) for f in fit])
         if self.digest() != state["digest"]:

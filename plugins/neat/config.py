@@ -1,6 +1,6 @@
 """The NEAT learner's settings, and the neat-python config they generate.
 
-Defaults follow the authors' MultiNEAT parameters (spec/PAPER-PROTOCOL.md) as far as
+Defaults follow the authors' MultiNEAT parameters (spec/AUTHORS-SCENES.md) as far as
 neat-python 2.0.0 can express them; ``docs/learners.md`` has the parameter-by-parameter
 mapping. The user never writes neat-python's INI file: :func:`neat_ini` builds it.
 """
@@ -31,10 +31,11 @@ class NeatConfig:
     dynamic_compatibility: bool = bounded(True, help="move the threshold to keep min..max species (DynamicCompatibility)")
     min_species: int = bounded(2, ge=1, help="fewer species lower the threshold (MinSpecies)")
     max_species: int = bounded(7, ge=1, help="more species raise the threshold (MaxSpecies)")
-    compatibility_modifier: float = bounded(0.3, ge=0.0, help="threshold step (CompatTresholdModifier)")
+    compatibility_modifier: float = bounded(0.1, ge=0.0, help="threshold step per generation (CompatTresholdModifier)")
     min_compatibility_threshold: float = bounded(0.2, gt=0.0, help="threshold floor (MinCompatTreshold)")
     compatibility_disjoint_coefficient: float = bounded(1.0, ge=0.0, help="DisjointCoeff/ExcessCoeff")
-    compatibility_weight_coefficient: float = bounded(0.5, ge=0.0, help="WeightDiffCoeff")
+    compatibility_weight_coefficient: float = bounded(
+        2.0, ge=0.0, help="coefficient of the weight differences of matching links (WeightDiffCoeff) and the bias differences of matching nodes (BiasDiffCoeff)")
     # --- selection and reproduction -------------------------------------------------------
     survival_threshold: float = bounded(0.3, gt=0.0, le=1.0, help="fraction of a species that may parent (SurvivalRate)")
     elitism: int = bounded(1, ge=0, help="champions kept per species (EliteFraction 0.02 x 50 = 1)")
@@ -43,7 +44,8 @@ class NeatConfig:
                                         help="species fitness for stagnation (MultiNEAT tracks the species' best)")
     max_stagnation: int = bounded(50, ge=1, help="generations without improvement before a species dies (SpeciesDropoffAge)")
     species_elitism: int = bounded(1, ge=0, help="best species never removed for stagnation")
-    kill_worst_species_each: int = bounded(20, ge=0, help="every N generations drop the worst old species; 0: never (KillWorstSpeciesEach)")
+    kill_worst_species_each: int = bounded(
+        0, ge=0, help="every N generations drop the worst old species; 0: never (MultiNEAT 0.12 never applies its KillWorstSpeciesEach)")
     kill_worst_age: int = bounded(40, ge=0, help="only species at least this old are dropped (KillWorstAge)")
     reset_on_extinction: bool = bounded(True, help="start a new population if every species died")
     # --- mutation --------------------------------------------------------------------------
@@ -59,7 +61,7 @@ class NeatConfig:
     weight_replace_rate: float = bounded(0.1, **PROB, help="per-link re-draw probability (MutateWeightsSevereProb)")
     weight_max: float = bounded(10.0, gt=0.0, help="weights clamped to [-max, max] (MaxWeight)")
     enabled_mutate_rate: float = bounded(0.0, **PROB, help="per-link enable/disable flip (no MultiNEAT counterpart)")
-    bias_mutate_rate: float = bounded(0.0, **PROB, help="node bias mutation (MutateNeuronBiasesProb, default 0: biases stay 0)")
+    bias_mutate_rate: float = bounded(0.0, **PROB, help="node bias mutation; 0: biases stay 0 (MultiNEAT's biases never reach its outputs)")
     bias_mutate_power: float = bounded(0.5, ge=0.0, help="Gaussian std of a bias perturbation")
     bias_max: float = bounded(10.0, gt=0.0, help="biases clamped to [-max, max]")
 

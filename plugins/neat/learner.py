@@ -2,9 +2,10 @@
 
 ``tell`` runs the body of ``neat.Population.run`` for one generation, in the same order
 (fitness, best, stagnation + reproduction, extinction, speciation), in the main process.
-Two MultiNEAT behaviours that neat-python lacks are added around it, each a config key:
-the dynamic compatibility threshold (``dynamic_compatibility``) and the periodic removal
-of the worst old species (``kill_worst_species_each``). See docs/learners.md.
+Two behaviours that neat-python lacks are added around it, each a config key: MultiNEAT's
+dynamic compatibility threshold (``dynamic_compatibility``) and the periodic removal of the
+worst old species (``kill_worst_species_each``, off by default: MultiNEAT 0.12 has the
+parameters but never applies them). See docs/learners.md.
 
 neat-python draws from Python's global ``random``. The learner keeps its own generator
 state and swaps it in only while neat-python runs, so other code using ``random`` between
@@ -72,6 +73,9 @@ class NeatLearner(Learner):
     numpy (flush, input, ``activations`` synchronous updates per control step).
     """
 
+    #: Per-generation columns of history.csv (see :meth:`history_values`).
+    history_columns = ("species", "compat_threshold", "species_removed")
+
     def __init__(self, config: NeatConfig, n_inputs: int, n_outputs: int, seed: int):
         super().__init__(config, n_inputs, n_outputs, seed)
         from neat.reporting import ReporterSet
@@ -85,6 +89,7 @@ class NeatLearner(Learner):
         self.generation = 0
         self._best: dict | None = None
         self._asked: list[int] | None = None
+        self._columns: dict | None = None
         # The same state as ``random.seed(seed)`` (what ``neat.Population(seed=...)`` does).
         self._random_state = random.Random(seed).getstate()
         with self._neat_random():
@@ -112,6 +117,9 @@ class NeatLearner(Learner):
             self.population[k].fitness = float(f)
         self._asked = None
         nc = self.neat_config
+        # Species and threshold of the population just told; speciation below makes the next ones.
+        before = set(self.species.species)
+        threshold = float(nc.species_set_config.compatibility_threshold)
         with self._neat_random():
             best = None
             for g in self.population.values():
@@ -131,7 +139,17 @@ class NeatLearner(Learner):
             self._adapt_compatibility(n_species)
             self.species.speciate(nc, self.population, self.generation)
             self.reporters.end_generation(nc, self.population, self.species)
+        self._columns = {"species": len(before), "compat_threshold": threshold,
+                         "species_removed": len(before - set(self.species.species))}
         self.generation += 1
+
+    def history_values(self) -> dict:
+        """The generation just told: its number of species, the compatibility threshold its
+        genomes were divided into species with, and how many of those species are gone from
+        the next population (stagnation, ``kill_worst_species_each``, no member left)."""
+        if self._columns is None:
+            raise RuntimeError("history_values() before the first tell()")
+        return dict(self._columns)
 
     def _create_population(self) -> dict:
         gc = self.neat_config.genome_config
@@ -157,7 +175,11 @@ class NeatLearner(Learner):
         ssc.compatibility_threshold = max(ssc.compatibility_threshold, cfg.min_compatibility_threshold)
 
     def _kill_worst_species(self, best) -> None:
-        """MultiNEAT's KillWorstSpeciesEach/KillWorstAge: drop the worst old species."""
+        """Drop the worst old species every ``kill_worst_species_each`` generations.
+
+        What MultiNEAT's KillWorstSpeciesEach/KillWorstAge describe; MultiNEAT 0.12 itself
+        never applies them, hence off by default.
+        """
         each = self.config.kill_worst_species_each
         if each <= 0 or self.generation == 0 or self.generation % each != 0:
             return

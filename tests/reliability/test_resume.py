@@ -35,7 +35,12 @@ def wait_for_generation(proc, k):
     raise AssertionError(f"run ended before generation {k}: {proc.stderr.read()[-2000:]}")
 
 
-@pytest.mark.parametrize("learner", ["neat", "cmaes"])
+# Each learner's own history.csv columns, which resume must keep like the core's.
+LEARNER_COLUMNS = {"neat": ["species", "compat_threshold", "species_removed"],
+                   "multineat": ["species", "compat_threshold", "species_removed"], "cmaes": ["sigma"]}
+
+
+@pytest.mark.parametrize("learner", ["neat", "cmaes", "multineat"])
 def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
     args = [f"learner={learner}", f"generations={GENS}", "learner.population=6", "growth.until=5", "seed=11", "record=false"]
     straight = tmp_path / "straight"
@@ -51,6 +56,9 @@ def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
     assert out.returncode == 0, out.stderr
     assert "resuming" in out.stdout
     assert history(crashed) == history(straight)
+    header = history(crashed)[0]
+    assert header[-len(LEARNER_COLUMNS[learner]):] == LEARNER_COLUMNS[learner]
+    assert all(cell != "" for row in history(crashed)[1:] for cell in row)  # resumed rows keep every cell
     assert (crashed / "best.json").read_text() == (straight / "best.json").read_text()
 
 
@@ -115,3 +123,21 @@ def test_blown_up_episodes_get_the_worst_fitness_and_are_counted(tmp_path, blow_
     for row in rows:
         assert int(row[header.index("unstable")]) == 5
         assert float(row[header.index("best")]) == -10.0
+
+
+def test_learner_columns_must_be_distinct_and_match_their_values():
+    from morphdev.experiment import learner_values
+    from morphdev.rundir import HISTORY_FIELDS, history_fields
+
+    assert history_fields(("species",)) == [*HISTORY_FIELDS, "species"]
+    with pytest.raises(ValueError, match="best"):
+        history_fields(("best",))  # would overwrite the core's column
+
+    class Liar:
+        history_columns = ("species", "sigma")
+
+        def history_values(self):
+            return {"species": 3}
+
+    with pytest.raises(RuntimeError, match="sigma"):
+        learner_values(Liar())
