@@ -15,6 +15,7 @@ pytest.importorskip("dartpy")
 
 from omegaconf import OmegaConf  # noqa: E402
 
+from morphdev.body import Body, Joint, Link  # noqa: E402
 from morphdev.episode import EpisodeConfig, fitness_from  # noqa: E402
 from morphdev.registry import get_registry  # noqa: E402
 from morphdev.testing.gaits import trot  # noqa: E402
@@ -48,6 +49,7 @@ def test_registry_builds_from_the_shipped_config():
     s = get_registry().build("simulator", "dart", section, prefix="sim", episode=EP)
     assert isinstance(s, DartSimulator)
     assert s.config.collision_detector == "ode"
+    assert s.config.servo == "vrep" and s.config.servo_p == 0.1
     assert DartSimulator.engine_version().startswith("dartpy 6.20")
     assert DartSimulator.deterministic == 1e-9
 
@@ -92,11 +94,13 @@ def test_revolute_ranges_are_enforced(sim, quadruped, sign):
 
 
 def test_45_degree_step_within_the_torque_cap(sim, quadruped):
+    # Swing and lift of one leg stepped together: the lift alone, its foot planted, stalls
+    # at the 2.5 N m cap on the authors' robot (pybullet likewise).
     body = quadruped.body(0.0)
     step = math.radians(45)
-    for a, joint in enumerate(body.controlled[:2]):  # a swing and a lift joint
-        targets = np.zeros((EP.control_steps, body.n_controls))
-        targets[:, a] = step
+    targets = np.zeros((EP.control_steps, body.n_controls))
+    targets[:, :2] = step
+    for joint in body.controlled[:2]:  # a swing and a lift joint
         probe = sim.probe_joint(body, joint.name, targets)
         reached = probe.times[np.argmax(probe.positions >= 0.9 * step)]
         assert probe.positions.max() >= 0.9 * step and reached <= 0.25
@@ -155,7 +159,7 @@ def test_a_blow_up_is_marked_unstable_not_raised():
         "morphology", "legged", {"legs": 4, "segment_mass": 1e-4, "max_torque": 1e4, "max_force": 1e4}
     )
     body = morph.body(0.5)
-    s = DartSimulator(DartConfig(servo_gain=1e4, growth_gain=1e4))
+    s = DartSimulator(DartConfig(servo="pd", servo_gain=1e4, growth_gain=1e4))
     targets = body.targets_from_unit(np.random.default_rng(0).random((2, EP.control_steps, body.n_controls)))
     result = s.simulate_batch(body, targets)
     assert result.unstable.all()
@@ -186,3 +190,42 @@ def test_cache_keeps_the_latest_bodies(quadruped):
     for body in bodies:
         s.compiled(body)
     assert len(s._cache) == CACHED_BODIES and bodies[-1].key() in s._cache
+
+
+@pytest.mark.parametrize("inertia", ["scene", "box"])
+def test_link_inertia_is_compiled_as_given(inertia):
+    """The scenes' moments (which no solid body has) and solid boxes', about the box centre."""
+    body = get_registry().build("morphology", "legged", {"legs": 4, "inertia": inertia}).body(0.5)
+    s = DartSimulator()
+    want = np.array([link.principal_inertia() for link in body.links])
+    assert s.model_inertia(body) == pytest.approx(want, rel=1e-12)
+    assert (body.links[1].inertia is not None) == (inertia == "scene")
+    for node, link in zip(s.compiled(body).nodes, body.links):
+        moment = node.getInertia().getMoment()
+        assert np.count_nonzero(moment - np.diag(np.diag(moment))) == 0
+        assert np.allclose(node.getInertia().getLocalCOM(), link.center, atol=1e-15)
+
+
+def _hinge_rig() -> Body:
+    # A 1.5 kg arm on a horizontal hinge: gravity (1.5 x 9.81 x 0.1 = 1.5 N m, inside the
+    # 2.5 N m cap) lays it on its lower stop when the target is beyond the limit.
+    slab = Link("slab", None, (0.0, 0.0, 0.0), (0.4, 0.4, 0.04), (0.0, 0.0, 0.0), 20.0)
+    hinge = Joint("hinge", "revolute", (1.0, 0.0, 0.0), -0.5, 0.5, 2.5, max_velocity=2 * math.pi)
+    arm = Link("arm", "slab", (0.0, 0.2, 0.3), (0.02, 0.2, 0.02), (0.0, 0.1, 0.0), 1.5, hinge)
+    return Body("hinge_rig", (slab, arm), start_height=0.02, extension=0.0, front=(0.2, 0.0, 0.0))
+
+
+def test_a_joint_laid_on_its_stop_is_driven_off_it():
+    """DART lets the stop replace the servo while a joint is past its limit, and a joint that
+    came to rest on it ends each step ~1e-12 past it: the V-REP servo path puts it back on
+    the limit so the servo can drive it away; servo=pd keeps the earlier behaviour (stuck)."""
+    ep = EpisodeConfig(control_steps=20)
+    targets = np.r_[np.full((10, 1), -0.6), np.full((10, 1), 0.3)]
+    body = _hinge_rig()
+    on_stop, released = {}, {}
+    for servo in ("vrep", "pd"):
+        probe = DartSimulator(DartConfig(servo=servo), ep).probe_joint(body, "hinge", targets)
+        on_stop[servo], released[servo] = probe.positions[199], probe.positions[-1]
+    assert on_stop["vrep"] == pytest.approx(-0.5, abs=1e-9) and on_stop["pd"] == pytest.approx(-0.5, abs=1e-9)
+    assert released["vrep"] == pytest.approx(0.3, abs=1e-4)
+    assert released["pd"] == pytest.approx(-0.5, abs=1e-9)

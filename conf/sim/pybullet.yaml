@@ -1,9 +1,13 @@
 # The pybullet backend (pybullet 3.2.7, DIRECT mode): see docs/backends.md, "pybullet".
 name: pybullet
-# Position servos (POSITION_CONTROL), capped at each joint's max_effort (2.5 N m revolute,
-# 50 N prismatic). pybullet's positionGain is the fraction of the error corrected per
-# physics step, so it is derived from a time constant: positionGain = physics_dt / this
-# (0.005 / 0.05 = 0.1). A 45-degree step is 90 % reached in ~0.12 s (the cap binds).
+# Servo law. vrep: the authors' V-REP servo on every joint, each physics step commanded
+# velocity = clip(servo_p * (target - q) / physics_dt, +-Joint.max_velocity), reached with
+# at most Joint.max_effort (pybullet's POSITION_CONTROL with positionGain = servo_p,
+# velocityGain 1, maxVelocity = the joint's cap). pd: the earlier servo (keys below).
+servo: vrep
+servo_p: 0.1                     # V-REP's P: 0.1 of the error per 5 ms step = 20 /s
+# servo=pd only: no velocity cap; positionGain = physics_dt / time constant
+# (0.005 / 0.05 = 0.1), velocityGain = velocity_gain.
 revolute_time_constant: 0.05     # s
 prismatic_time_constant: 0.02    # s (positionGain 0.25): growth joints hold to ~1 um
 velocity_gain: 1.0               # velocityGain: the servo also aims at zero velocity

@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterator
 
 import numpy as np
 
-from morphdev.body import Body
+from morphdev.body import Body, Joint, Link
 from morphdev.episode import EpisodeConfig, fitness_from
 from morphdev.registry import get_registry
 from morphdev.simulator import Simulator
@@ -45,10 +45,23 @@ STEP_ANGLE = math.radians(45.0)  # the step-response test's target
 STEP_FRACTION = 0.9  # ... of which must be reached
 STEP_TIME = 0.25  # ... within this time (s)
 EFFORT_RTOL = 1e-6  # reported servo effort may exceed the cap by this fraction (rounding)
+LIMIT_TOL = 1e-6  # a joint this close to a position limit (rad or m) rests on its stop
 EXTENSION_TOL = 0.005  # a growth joint holds its extension within 5 mm under load (m)
 FORWARD_MIN = 0.1  # the fixed trot moves the front at least this far in one episode (m)
 # Fine episodes for timing checks: a control step of 10 ms gives trajectory samples every 10 ms.
 FINE_DT = 0.01
+# The authors' V-REP servo (spec AUTHORS-SCENES.md, "Joints and their controller"): each physics
+# step v = clip(P e / dt, +-v_max), reached with at most the joint's max effort. The checks
+# use the backend's ``config.servo_p`` when it has one, else this.
+SERVO_P = 0.1
+SERVO_STEP = {"revolute": 1.5, "prismatic": 2.0}  # step targets (rad, m): >= 4x the linear range
+SLEW_VEL_RTOL = 0.02  # slewing: every velocity within 2 % of v_max; never above v_max by more
+SLEW_MIN_SAMPLES = 10  # ... over at least this many physics steps
+RATE_RTOL = 0.10  # the approach's fitted exponential rate within 10 % of P / dt
+FIT_LOG_TOL = 0.10  # ... and every point of the fit within 0.1 of ln(error) (10 %)
+FIT_FLOOR = 1e-3  # the approach is fitted while the error is 1e-3 .. 0.8 of v_max dt / P
+SAG_REVOLUTE_TOL = 0.003  # standing on zero targets for 3 s: revolute joints within 3 mrad
+SAG_PRISMATIC_TOL = 0.00025  # ... and growth joints within 0.25 mm of the extension (m)
 
 
 class ConformanceError(AssertionError):
@@ -220,9 +233,20 @@ def check_step_response(name: str, config: dict | None = None, legs: int = 4) ->
     return out
 
 
+def _servo_efforts(joint, probe) -> np.ndarray:
+    """The probe's efforts without a stop's reaction: where the joint sits on a position limit
+    (within 1e-6) and the effort pushes it away from that limit, the stop may be doing the
+    pushing, and DART reports its reaction as the joint's constraint force."""
+    q, f = np.asarray(probe.positions, dtype=float), np.asarray(probe.efforts, dtype=float)
+    stop = ((q >= joint.upper - LIMIT_TOL) & (f < 0)) | ((q <= joint.lower + LIMIT_TOL) & (f > 0))
+    return f[~stop]
+
+
 def check_effort_caps(name: str, config: dict | None = None, legs: int = 4) -> dict:
     """The servo effort never exceeds the joint's ``max_effort``: the 45-degree step, targets
-    beyond the range, and the growth joint at full stroke under load (needs ``probe_joint``)."""
+    beyond the range, and the growth joint at full stroke under load (needs ``probe_joint``).
+    A step where the joint rests on a position limit and the effort pushes it off the limit
+    is left out: that force may be the stop's (see :func:`_servo_efforts`)."""
     out = {}
     with _skips(name):
         _, body = legged_body(legs, 1.0)
@@ -234,13 +258,17 @@ def check_effort_caps(name: str, config: dict | None = None, legs: int = 4) -> d
             ("leg0l_lift", np.tile(1.5 * hi, (5, 1))),
             ("leg0l_extend", np.zeros((5, body.n_controls))),
         ]
+        joints = {j.name: j for _, j in body.joints}
         caps = {j.name: j.max_effort for _, j in body.joints}
         with _closing(make_simulator(name, config, ep)) as sim:
             for joint, targets in cases:
                 probe = sim.probe_joint(body, joint, targets)
-                peak = float(np.max(np.abs(probe.efforts)))
-                out[joint] = max(out.get(joint, 0.0), peak)
                 _fail(np.all(np.isfinite(probe.efforts)), f"{name}: {joint}: non-finite efforts")
+                servo = _servo_efforts(joints[joint], probe)
+                _fail(servo.size >= len(probe.efforts) // 5,
+                      f"{name}: {joint}: only {servo.size} of {len(probe.efforts)} steps off the position limits")
+                peak = float(np.max(np.abs(servo)))
+                out[joint] = max(out.get(joint, 0.0), peak)
                 _fail(peak <= caps[joint] * (1 + EFFORT_RTOL),
                       f"{name}: {joint} applied {peak:.4f}, above its cap {caps[joint]}")
     return out
@@ -368,6 +396,158 @@ def check_policy_matches_batch(name: str, config: dict | None = None, legs: int 
     return {"fitness": float(batch[0])}
 
 
+# -- the V-REP servo law ----------------------------------------------------------------------
+def _vrep_simulator(
+    name: str, config: dict | None, episode: EpisodeConfig, any_servo: bool
+) -> tuple[Simulator, float]:
+    """The backend built with ``config`` and the P of the law to check; SkipCheck unless it
+    runs the V-REP servo (a ``servo`` config key set to ``"vrep"``) or ``any_servo``."""
+    sim = make_simulator(name, config, episode)
+    servo = getattr(sim.config, "servo", None)
+    if servo != "vrep" and not any_servo:
+        sim.close()
+        why = "has no servo=vrep setting" if servo is None else f"runs servo={servo!r}"
+        raise SkipCheck(f"{name}: {why}, the V-REP servo law is not checked")
+    return sim, float(getattr(sim.config, "servo_p", SERVO_P))
+
+
+def servo_rig(kind: str = "revolute") -> Body:
+    """A one-joint body for the servo step response: a 20 kg slab (0.4 x 0.4 x 0.04 m) lying
+    on the ground, and on its +y edge a box of the authors' segment size (0.02 x 0.05 x
+    0.005 m, solid box inertia, so that every engine compiles the same rig) on the joint under
+    test, clear of the ground.
+
+    ``revolute``: the authors' coxa (0.25 kg, centre 0.0365 m out) on a swing joint (axis z,
+    so gravity exerts no torque), 2.5 N m, 2 pi rad/s, range +-pi. ``prismatic``: a 0.1 kg
+    box on a horizontal slide along +y, 50 N, 10 m/s, range +-3 m. The joint's role is
+    ``control``, so its target is the controller's output.
+    """
+    slab = Link("slab", None, (0.0, 0.0, 0.0), (0.4, 0.4, 0.04), (0.0, 0.0, 0.0), 20.0)
+    if kind == "revolute":
+        joint = Joint("servo", "revolute", (0.0, 0.0, 1.0), -math.pi, math.pi, 2.5, max_velocity=2 * math.pi)
+        center = (0.0, 0.0365, 0.0)  # the coxa's centre, outward of its swing axis
+        mass = 0.25
+    elif kind == "prismatic":
+        joint = Joint("servo", "prismatic", (0.0, 1.0, 0.0), -3.0, 3.0, 50.0, max_velocity=10.0)
+        center = (0.0, 0.025, 0.0)
+        # Lighter than a segment: braking from 10 m/s as the law asks (1 m/s less each step)
+        # takes 20 N here, but exactly the 50 N cap with 0.25 kg.
+        mass = 0.1
+    else:
+        raise ValueError(f"kind={kind!r}: revolute or prismatic")
+    arm = Link("arm", "slab", (0.0, 0.2, 0.0), (0.02, 0.05, 0.005), center, mass, joint)
+    return Body("servo_rig", (slab, arm), start_height=0.02, extension=0.0, front=(0.2, 0.0, 0.0))
+
+
+def check_servo_step(
+    name: str, config: dict | None = None, kind: str = "revolute", any_servo: bool = False
+) -> dict:
+    """The V-REP servo's step response on :func:`servo_rig` (one joint swinging freely, 1 s,
+    ``probe_joint`` every physics step), target 1.5 rad (revolute) or 2 m (prismatic):
+
+    - slew: while the error before a step is above the law's linear range v_max dt / P and
+      the effort is below 99 % of the cap, the measured velocity (position difference over
+      dt) is within 2 % of v_max (2 pi rad/s, 10 m/s), on at least 10 steps; it never
+      exceeds v_max by more than 2 %;
+    - approach: a straight-line fit of ln(error) against time, over the steps whose error is
+      1e-3 .. 0.8 of the linear range, has a rate within 10 % of P / dt (20 /s), and every
+      point within 0.1 of the fit. (The law applied per step shrinks the error by 1 - P a
+      step: rate -ln(1 - P) / dt = 21.07 /s, which the tolerance includes.)
+    - the effort never exceeds the joint's cap (relative 1e-6).
+
+    Skipped unless the backend's config has ``servo="vrep"``; ``any_servo=True`` holds
+    whatever servo the backend runs to the law (to measure how far another servo is from it).
+    """
+    with _skips(name):
+        body = servo_rig(kind)
+        joint = body.links[1].joint
+        target = SERVO_STEP[kind]
+        ep = replace(EpisodeConfig(), control_steps=_steps(1.0, EpisodeConfig().control_dt))
+        sim, P = _vrep_simulator(name, config, ep, any_servo)
+        with _closing(sim):
+            probe = sim.probe_joint(body, joint.name, np.full((ep.control_steps, 1), target))
+        dt, vmax, cap = ep.physics_dt, joint.max_velocity, joint.max_effort
+        q = np.asarray(probe.positions, dtype=float)
+        effort = np.abs(np.asarray(probe.efforts, dtype=float))
+        _fail(bool(np.all(np.isfinite(q)) and np.all(np.isfinite(effort))), f"{name}: {kind} servo: non-finite record")
+        before = np.r_[0.0, q[:-1]]  # the position each step started from
+        velocity = (q - before) / dt
+        linear = vmax * dt / P  # below this error the law is not clipped
+        slewing = (target - before > linear) & (effort < 0.99 * cap)
+        n_slew = int(np.sum(slewing))
+        _fail(n_slew >= SLEW_MIN_SAMPLES,
+              f"{name}: {kind} servo: only {n_slew} steps slew below the effort cap (need {SLEW_MIN_SAMPLES}; "
+              f"peak velocity {velocity.max():.4g}, v_max {vmax:.4g})")
+        slew_dev = float(np.max(np.abs(velocity[slewing] / vmax - 1.0)))
+        _fail(slew_dev <= SLEW_VEL_RTOL,
+              f"{name}: {kind} servo slews at {velocity[slewing].min():.4g} .. {velocity[slewing].max():.4g}, "
+              f"v_max {vmax:.4g} (tolerance {SLEW_VEL_RTOL:.0%})")
+        peak_v = float(velocity.max())
+        _fail(peak_v <= vmax * (1 + SLEW_VEL_RTOL),
+              f"{name}: {kind} servo moves at {peak_v:.4g}, above its cap {vmax:.4g}")
+        err = target - q
+        fit = (err > FIT_FLOOR * linear) & (err < 0.8 * linear)
+        _fail(int(np.sum(fit)) >= 10,
+              f"{name}: {kind} servo: {int(np.sum(fit))} steps in the approach (need 10; final error {err[-1]:.3g})")
+        t = np.asarray(probe.times, dtype=float)[fit]
+        slope, intercept = np.polyfit(t, np.log(err[fit]), 1)
+        rate, want = -float(slope), P / dt
+        _fail(abs(rate / want - 1.0) <= RATE_RTOL,
+              f"{name}: {kind} servo approaches at rate {rate:.3f} /s, the law P / dt = {want:.3f} /s "
+              f"(tolerance {RATE_RTOL:.0%})")
+        residual = float(np.max(np.abs(np.log(err[fit]) - (slope * t + intercept))))
+        _fail(residual <= FIT_LOG_TOL,
+              f"{name}: {kind} servo's approach is not exponential: ln(error) leaves the fit by {residual:.3f}")
+        peak_effort = float(effort.max())
+        _fail(peak_effort <= cap * (1 + EFFORT_RTOL), f"{name}: {kind} servo applied {peak_effort:.4f}, above its cap {cap}")
+    return {"slew_velocity": float(np.mean(velocity[slewing])), "slew_steps": n_slew, "slew_deviation": slew_dev,
+            "peak_velocity": peak_v, "rate": rate, "rate_law": want, "fit_residual": residual,
+            "peak_effort": peak_effort}
+
+
+def check_servo_step_revolute(name: str, config: dict | None = None) -> dict:
+    """:func:`check_servo_step` on the revolute joint (2 pi rad/s, 2.5 N m)."""
+    return check_servo_step(name, config, "revolute")
+
+
+def check_servo_step_prismatic(name: str, config: dict | None = None) -> dict:
+    """:func:`check_servo_step` on the prismatic joint (10 m/s, 50 N)."""
+    return check_servo_step(name, config, "prismatic")
+
+
+def check_servo_sag(
+    name: str, config: dict | None = None, legs: tuple[int, ...] = (4, 8), any_servo: bool = False
+) -> dict:
+    """The V-REP servo holds the robot's joints under its own weight: standing on zero targets
+    for 3 s (trajectory every 0.1 s), quadruped and octopod at extension 0 and full stroke,
+    every revolute joint stays within 3 mrad of 0 and every growth joint within 0.25 mm of
+    the extension. (A PD servo creeps: MuJoCo's kp 5 / kv 0.2 reaches 7 mrad and 0.5 mm.)
+
+    Skipped unless the backend's config has ``servo="vrep"`` or ``any_servo=True``.
+    """
+    out = {}
+    with _skips(name):
+        ep = EpisodeConfig()
+        sim, _ = _vrep_simulator(name, config, ep, any_servo)
+        with _closing(sim):
+            for n in legs:
+                for stage in (0.0, 1.0):
+                    _, body = legged_body(n, stage)
+                    traj = sim.trajectory(body, np.zeros((ep.control_steps, body.n_controls)))
+                    q = joint_positions(body, traj)
+                    rev = {j.name: float(np.max(np.abs(q[j.name]))) for j in body.controlled}
+                    pri = {j.name: float(np.max(np.abs(q[j.name] - body.extension))) for j in body.growth_joints}
+                    worst_r, worst_p = max(rev, key=rev.get), max(pri, key=pri.get)
+                    out[f"legs{n}_stage{stage}"] = {"revolute": rev[worst_r], "prismatic": pri[worst_p]}
+                    _fail(rev[worst_r] <= SAG_REVOLUTE_TOL,
+                          f"{name}: {n} legs, extension {body.extension:.3f} m: {worst_r} sags to "
+                          f"{rev[worst_r] * 1000:.2f} mrad on zero targets (tolerance {SAG_REVOLUTE_TOL * 1000:.0f} mrad)")
+                    _fail(pri[worst_p] <= SAG_PRISMATIC_TOL,
+                          f"{name}: {n} legs, extension {body.extension:.3f} m: {worst_p} leaves the extension by "
+                          f"{pri[worst_p] * 1000:.3f} mm (tolerance {SAG_PRISMATIC_TOL * 1000:.2f} mm)")
+    return out
+
+
 #: Every check, in the order the suite runs them.
 CHECKS: dict[str, Callable[..., dict]] = {
     "total_mass": check_total_mass,
@@ -381,6 +561,9 @@ CHECKS: dict[str, Callable[..., dict]] = {
     "forward_gait": check_forward_gait,
     "blowup_flagged": check_blowup_flagged,
     "policy_matches_batch": check_policy_matches_batch,
+    "servo_step_revolute": check_servo_step_revolute,
+    "servo_step_prismatic": check_servo_step_prismatic,
+    "servo_sag": check_servo_sag,
 }
 
 

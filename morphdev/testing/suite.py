@@ -71,3 +71,12 @@ class ConformanceSuite:
 
     def test_policy_matches_batch(self, simulator_name):
         _run(c.check_policy_matches_batch, simulator_name, self.simulator_config)
+
+    def test_servo_step_revolute(self, simulator_name):
+        _run(c.check_servo_step_revolute, simulator_name, self.simulator_config)
+
+    def test_servo_step_prismatic(self, simulator_name):
+        _run(c.check_servo_step_prismatic, simulator_name, self.simulator_config)
+
+    def test_servo_sag(self, simulator_name):
+        _run(c.check_servo_sag, simulator_name, self.simulator_config)

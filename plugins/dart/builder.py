@@ -7,9 +7,9 @@ keeps every frame, inertia, limit and actuator under our control.
 Frames follow the body's conventions one to one: a link's frame sits at its joint anchor
 (``Link.origin`` in the parent frame, ``T_ParentBodyToJoint``; the child side is the
 identity), axis-aligned at zero pose; the box shape and the centre of mass are offset by
-``Link.center``. The ground is a second, welded skeleton: a large box whose top face is
-z = 0. The robot's own self-collision check stays off, so the only contacts are
-robot-vs-ground.
+``Link.center``; the inertia is the link's principal moments about that centre. The
+ground is a second, welded skeleton: a large box whose top face is z = 0. The robot's own
+self-collision check stays off, so the only contacts are robot-vs-ground.
 """
 from __future__ import annotations
 
@@ -34,17 +34,20 @@ class CompiledBody:
     growth_dofs: np.ndarray  # skeleton dof index of each growth joint
     joint_dofs: np.ndarray  # dof index of every 1-dof joint, link order (after the 6 root dofs)
     max_effort: np.ndarray  # [n_dofs] the servo cap of each dof (0 for the free root)
+    max_velocity: np.ndarray  # [n_dofs] the servo's velocity cap (Joint.max_velocity; inf for the root)
+    joint_lower: np.ndarray  # position limits of the joint_dofs, same order
+    joint_upper: np.ndarray
     control_lower: np.ndarray  # position range of each controlled joint (controller order)
     control_upper: np.ndarray
     q0: np.ndarray  # start positions [n_dofs]
     centers: np.ndarray  # [L, 3] box centre of each link in its own frame
 
 
-def box_inertia(mass: float, size, center) -> dart.dynamics.Inertia:
-    """A solid box's inertia about its centre, placed at ``center`` in the link frame."""
-    sx, sy, sz = size
-    moment = np.diag([sy * sy + sz * sz, sx * sx + sz * sz, sx * sx + sy * sy]) * (mass / 12.0)
-    return dart.dynamics.Inertia(mass, np.asarray(center, dtype=float), moment)
+def link_inertia(link: Link) -> dart.dynamics.Inertia:
+    """The link's mass and principal moments (``Link.principal_inertia()``: its explicit
+    ``inertia`` or the solid box's) about the box centre, axes along the link frame's."""
+    moment = np.diag(np.asarray(link.principal_inertia(), dtype=float))
+    return dart.dynamics.Inertia(float(link.mass), np.asarray(link.center, dtype=float), moment)
 
 
 def _translation(v) -> dart.math.Isometry3:
@@ -115,7 +118,7 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
             joint.setCoulombFriction(0, 0.0)
         joint.setName(link.joint.name if link.joint is not None else "root")
         node.setName(link.name)
-        node.setInertia(box_inertia(link.mass, link.size, link.center))
+        node.setInertia(link_inertia(link))
         _add_box(node, link, body.friction)
         nodes[link.name] = node
         order.append(node)
@@ -128,8 +131,10 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
     growth = np.array([name_to_dof[j.name] for j in body.growth_joints], dtype=int)
     joint_dofs = np.array([name_to_dof[link.joint.name] for link in body.links[1:]], dtype=int)
     max_effort = np.zeros(robot.getNumDofs())
+    max_velocity = np.full(robot.getNumDofs(), np.inf)
     for link in body.links[1:]:
         max_effort[name_to_dof[link.joint.name]] = link.joint.max_effort
+        max_velocity[name_to_dof[link.joint.name]] = link.joint.max_velocity
 
     q0 = np.zeros(robot.getNumDofs())
     # Free joint coordinates are [rotation vector, translation]: root at start height.
@@ -152,6 +157,9 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
         growth_dofs=growth,
         joint_dofs=joint_dofs,
         max_effort=max_effort,
+        max_velocity=max_velocity,
+        joint_lower=np.array([link.joint.lower for link in body.links[1:]], dtype=float),
+        joint_upper=np.array([link.joint.upper for link in body.links[1:]], dtype=float),
         control_lower=np.array([j.lower for j in body.controlled], dtype=float),
         control_upper=np.array([j.upper for j in body.controlled], dtype=float),
         q0=q0,

@@ -8,7 +8,15 @@ from morphdev.config import bounded
 
 @dataclass
 class DartConfig:
-    """DART servo gains and collision detector.
+    """DART servo law and collision detector.
+
+    Every joint is a DART SERVO actuator (a velocity constraint met with at most the joint's
+    ``max_effort``); the position loop that sets its velocity runs each physics step:
+
+    - ``servo="vrep"`` (default), the authors' V-REP servo on every joint: commanded
+      velocity ``clip(servo_p * (target - q) / physics_dt, +-Joint.max_velocity)``;
+    - ``servo="pd"``, the earlier servo: ``servo_gain * (target - q)`` on the controlled
+      joints and ``growth_gain * (extension - q)`` on the growth joints, no velocity cap.
 
     The contact solver is DART's default (Dantzig boxed LCP, PGS as its fallback): PGS alone
     blew up within seconds on these servo-driven legs (docs/backends.md).
@@ -18,9 +26,16 @@ class DartConfig:
         "ode", choices=["ode", "fcl", "bullet", "dart"],
         help="contact generation; ode measured fastest here (docs/backends.md)",
     )
+    servo: str = bounded(
+        "vrep", choices=["vrep", "pd"],
+        help="vrep: the authors' V-REP servo (P per step, velocity cap); pd: the earlier gain servo",
+    )
+    servo_p: float = bounded(
+        0.1, gt=0.0, le=1.0, help="servo=vrep: V-REP's P, the fraction of the error commanded per physics step",
+    )
     servo_gain: float = bounded(
-        20.0, gt=0.0, help="revolute servo: commanded velocity per unit of position error (1/s)",
+        20.0, gt=0.0, help="servo=pd: revolute servo, commanded velocity per unit of position error (1/s)",
     )
     growth_gain: float = bounded(
-        20.0, gt=0.0, help="prismatic (growth) servo: commanded velocity per metre of error (1/s)",
+        20.0, gt=0.0, help="servo=pd: prismatic (growth) servo, commanded velocity per metre of error (1/s)",
     )

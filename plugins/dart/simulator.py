@@ -2,10 +2,13 @@
 
 Servo law (every 5 ms physics step): each joint is a DART SERVO actuator, i.e. a velocity
 constraint the contact solver meets with an effort inside the joint's cap
-(``Joint.max_effort``: 2.5 N m, 50 N). The position loop runs here in Python: the commanded
-velocity is ``gain * (target - q)``, so the joint approaches its target as a first-order
-lag (time constant 1 / gain) whenever the cap allows, and the cap is enforced by the solver
-itself. Targets are held for a whole control step (``episode.substeps`` physics steps).
+(``Joint.max_effort``: 2.5 N m, 50 N). The position loop runs here in Python. With
+``servo="vrep"`` (the authors' V-REP servo) the commanded velocity is
+``clip(servo_p * (target - q) / dt, +-Joint.max_velocity)``: the joint slews at the velocity
+cap while the error is large, then approaches its target geometrically (the error shrinks
+by ``1 - servo_p`` a step) whenever the effort cap allows. ``servo="pd"`` commands
+``gain * (target - q)`` uncapped. The effort cap is enforced by the solver itself. Targets
+are held for a whole control step (``episode.substeps`` physics steps).
 
 Repeatability: with the ODE detector the same controls repeated bitwise in every test here,
 but DART does not promise it (FCL differed by ~6e-11 after other episodes), so the backend
@@ -21,8 +24,8 @@ from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Traje
 
 from .config import DartConfig
 
-# rad/s or m/s: far above any servo's reach (gain 20/s x pi rad ~ 63 rad/s), so only a
-# blown-up state exceeds it.
+# rad/s or m/s: far above any servo's reach (even uncapped, gain 20/s x pi rad ~ 63 rad/s),
+# so only a blown-up state exceeds it.
 MAX_SPEED = 1.0e3
 # m or rad: any generalized coordinate beyond this means the state has blown up.
 MAX_COORDINATE = 1.0e3
@@ -110,9 +113,13 @@ class DartSimulator(Simulator):
         cb = self.compiled(body)
         self._reset(cb)
         robot, world = cb.robot, cb.world
-        gain = np.zeros(robot.getNumDofs())
-        gain[cb.control_dofs] = self.config.servo_gain
-        gain[cb.growth_dofs] = self.config.growth_gain
+        gain, vmax = self._servo_law(cb)
+        if vmax is not None:
+            vmin = -vmax
+        release = self.config.servo == "vrep"
+        jd, jlo, jhi = cb.joint_dofs, cb.joint_lower, cb.joint_upper
+        if len(jd) and np.array_equal(jd, np.arange(jd[0], jd[0] + len(jd))):
+            jd = slice(int(jd[0]), int(jd[0]) + len(jd))  # a view: cheaper than fancy indexing
         setpoint = cb.q0.copy()  # growth dofs stay at the extension; the root is passive
         start = self._front(cb, body)
         if on_control_step is not None:
@@ -127,8 +134,22 @@ class DartSimulator(Simulator):
                     targets_at(k, q[cb.control_dofs]), cb.control_lower, cb.control_upper
                 )
                 for _ in range(self.episode.substeps):
+                    if release:
+                        # A joint that came to rest on a position limit ends the step a
+                        # rounding error (~1e-12) beyond it; DART then lets its stop replace
+                        # the servo for good, so the joint could never be driven off the
+                        # limit again. Put such a joint back on the limit.
+                        qj = q[jd]
+                        if (qj < jlo).any() or (qj > jhi).any():
+                            q[jd] = np.clip(qj, jlo, jhi)
+                            robot.setPositions(q)
                     # world.step() zeroes commands unless told not to; we rewrite them anyway.
-                    robot.setCommands(gain * (setpoint - q))
+                    command = gain * (setpoint - q)
+                    if vmax is not None:
+                        # minimum/maximum in place: half the cost of np.clip on these sizes.
+                        np.minimum(command, vmax, out=command)
+                        np.maximum(command, vmin, out=command)
+                    robot.setCommands(command)
                     world.step(False)
                     q = robot.getPositions()
                     # Checked every step, before the next step's collision pass: ODE aborts
@@ -147,6 +168,23 @@ class DartSimulator(Simulator):
         except Exception:  # a solver failure counts as a blow-up, never as a crash
             return start, np.full(3, np.nan), True
         return start, self._front(cb, body), False
+
+    def _servo_law(self, cb) -> tuple[np.ndarray, np.ndarray | None]:
+        """Per-dof gain (1/s) of the velocity command, and its velocity cap (None: no cap).
+
+        ``vrep``: gain ``servo_p / physics_dt`` on every joint, capped at ``max_velocity``
+        (the cap is skipped when no joint has one: clipping to infinity changes nothing).
+        ``pd``: ``servo_gain`` / ``growth_gain``, uncapped. The root's gain is 0 (passive).
+        """
+        gain = np.zeros(cb.robot.getNumDofs())
+        c = self.config
+        if c.servo == "pd":
+            gain[cb.control_dofs] = c.servo_gain
+            gain[cb.growth_dofs] = c.growth_gain
+            return gain, None
+        gain[cb.joint_dofs] = c.servo_p / self.episode.physics_dt
+        capped = bool(np.isfinite(cb.max_velocity).any())
+        return gain, (cb.max_velocity if capped else None)
 
     @staticmethod
     def _blown_up(q: np.ndarray, v: np.ndarray) -> bool:
@@ -253,6 +291,11 @@ class DartSimulator(Simulator):
 
         self._episode(body, lambda k, obs: targets[k], on_physics_step=record)
         return JointProbe(np.asarray(times), np.asarray(positions), np.asarray(efforts))
+
+    def model_inertia(self, body: Body) -> np.ndarray:
+        """Principal moments [L, 3] (kg m^2) of every link about its centre of mass, in body
+        order, as DART holds them (the links' frames are their principal axes)."""
+        return np.array([np.diag(node.getInertia().getMoment()) for node in self.compiled(body).nodes], dtype=float)
 
     def model_mass(self, body: Body) -> float:
         """The robot skeleton's total mass as DART holds it (kg)."""

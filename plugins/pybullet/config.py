@@ -8,23 +8,38 @@ from morphdev.config import bounded
 
 @dataclass
 class PybulletConfig:
-    """Servo gains, contact and solver settings of the pybullet backend.
+    """Servo law, contact and solver settings of the pybullet backend.
 
     pybullet's position servo is a velocity constraint: each physics step it asks for the
-    joint velocity ``positionGain * error / dt + velocityGain * (0 - velocity)``, with the
-    impulse capped by the joint's ``max_effort``. ``positionGain`` is therefore a fraction of
-    the error corrected per step and depends on the timestep; we configure a time constant
-    instead and derive ``positionGain = physics_dt / time_constant`` so that changing
-    ``episode.physics_dt`` keeps the servo's response.
+    joint velocity ``clip(positionGain * error / dt + velocityGain * (0 - velocity) + velocity,
+    +-maxVelocity)``, reached with an impulse capped by the joint's ``max_effort``.
+
+    ``servo="vrep"`` (the default) is the authors' V-REP servo: ``positionGain = servo_p``,
+    ``velocityGain = 1`` and ``maxVelocity = Joint.max_velocity``, i.e. the commanded velocity
+    is ``clip(servo_p * error / dt, +-max_velocity)`` on every joint, revolute and prismatic.
+
+    ``servo="pd"`` is the earlier servo: no velocity cap, and ``positionGain`` derived from a
+    time constant (``physics_dt / time_constant``) so that changing ``episode.physics_dt``
+    keeps its response; ``revolute_time_constant``, ``prismatic_time_constant`` and
+    ``velocity_gain`` apply to it only.
     """
 
+    servo: str = bounded(
+        "vrep", choices=["vrep", "pd"],
+        help="vrep: the authors' V-REP servo (P per step, velocity cap); pd: the earlier time-constant servo",
+    )
+    servo_p: float = bounded(
+        0.1, gt=0.0, le=1.0, help="servo=vrep: V-REP's P, the fraction of the error commanded per physics step"
+    )
     revolute_time_constant: float = bounded(
-        0.05, gt=0.0, help="revolute servo time constant (s); positionGain = physics_dt / this"
+        0.05, gt=0.0, help="servo=pd: revolute time constant (s); positionGain = physics_dt / this"
     )
     prismatic_time_constant: float = bounded(
-        0.02, gt=0.0, help="prismatic (growth) servo time constant (s)"
+        0.02, gt=0.0, help="servo=pd: prismatic (growth) time constant (s)"
     )
-    velocity_gain: float = bounded(1.0, ge=0.0, le=1.0, help="servo velocityGain (damping fraction)")
+    velocity_gain: float = bounded(
+        1.0, ge=0.0, le=1.0, help="servo=pd: velocityGain (damping fraction)"
+    )
     ground_friction: float = bounded(
         1.0, ge=0.0, help="ground lateral friction; pybullet multiplies it with the robot's"
     )

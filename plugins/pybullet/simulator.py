@@ -2,8 +2,9 @@
 
 Why a generated URDF rather than ``createMultiBody``: the URDF is one readable artefact
 (``body_to_urdf(body)`` can be opened in any viewer or diffed against the DART backend's),
-it carries limits, efforts and the explicit box inertias (loaded with
-``URDF_USE_INERTIA_FROM_FILE``, so pybullet does not recompute them), and loading it is a
+it carries limits, efforts and every link's inertia (loaded with
+``URDF_USE_INERTIA_FROM_FILE``, so pybullet does not recompute them; moments its importer
+would refuse are set with ``changeDynamics`` after loading), and loading it is a
 one-off cost per body: the loaded model is cached per ``body.key()`` and every episode
 starts from ``restoreState`` (~3 us) instead of a reload (~22 ms).
 
@@ -23,7 +24,7 @@ from morphdev.episode import EpisodeConfig
 from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
 
 from .config import PybulletConfig
-from .urdf import body_to_urdf
+from .urdf import body_to_urdf, bullet_accepts
 
 
 @dataclass
@@ -38,6 +39,8 @@ class _Model:
     growth: list[int]  # joint indices of the growth joints
     control_effort: list[float]
     growth_effort: list[float]
+    control_velocity: list[float]  # Joint.max_velocity of each controlled joint (inf: no cap)
+    growth_velocity: list[float]
     joint_index: dict[str, int]
     link_index: list[int]  # pybullet link index of body.links[1:], in body order
 
@@ -56,7 +59,11 @@ class PybulletSimulator(Simulator):
     ground friction ``config.ground_friction``, each robot link ``body.friction`` (pybullet
     multiplies the two). Links get no damping (pybullet's default 0.04 is set to 0).
     Servos: ``POSITION_CONTROL`` capped at each joint's ``max_effort``, targets held for a
-    whole control step (``episode.substeps`` physics steps).
+    whole control step (``episode.substeps`` physics steps). With ``config.servo == "vrep"``
+    it is the authors' V-REP servo: every physics step the motor constraint asks for the
+    velocity ``clip(servo_p * (target - q) / dt, +-Joint.max_velocity)`` (positionGain
+    ``servo_p``, velocityGain 1, maxVelocity the joint's cap) and the solver reaches it with
+    at most ``max_effort``; ``"pd"`` is the earlier time-constant servo without a velocity cap.
     """
 
     deterministic = "bitwise"  # same controls, same bits (restoreState restores everything)
@@ -81,8 +88,10 @@ class PybulletSimulator(Simulator):
         pybullet.changeDynamics(
             self._ground, -1, lateralFriction=c.ground_friction, restitution=0.0, physicsClientId=self._cid
         )
+        # servo=pd: positionGain from a time constant, so its response does not depend on dt.
         self._kp_rev = min(1.0, ep.physics_dt / c.revolute_time_constant)
         self._kp_pri = min(1.0, ep.physics_dt / c.prismatic_time_constant)
+        self._vrep = c.servo == "vrep"
         self._model: _Model | None = None  # one body at a time: others would collide with it
 
     # -- model cache -------------------------------------------------------------------
@@ -95,7 +104,7 @@ class PybulletSimulator(Simulator):
         fd, path = tempfile.mkstemp(suffix=".urdf", prefix="morphdev_")
         try:
             with os.fdopen(fd, "w") as f:
-                f.write(body_to_urdf(body))
+                f.write(body_to_urdf(body, loadable=True))
             ox, oy, _ = body.root.origin
             uid = p.loadURDF(
                 path,
@@ -117,6 +126,12 @@ class PybulletSimulator(Simulator):
                 uid, i, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
                 lateralFriction=body.friction, restitution=0.0, physicsClientId=cid,
             )
+        # Moments the URDF importer would have zeroed (body_to_urdf wrote a placeholder):
+        # changeDynamics takes them as they are. restoreState leaves them alone.
+        for link in body.links:
+            if not bullet_accepts(link.principal_inertia()):
+                i = -1 if link.joint is None else child[link.name]
+                p.changeDynamics(uid, i, localInertiaDiagonal=link.principal_inertia(), physicsClientId=cid)
         control = [index[j.name] for j in body.controlled]
         growth = [index[j.name] for j in body.growth_joints]
         for i in control:
@@ -127,7 +142,9 @@ class PybulletSimulator(Simulator):
         self._model = _Model(
             key=key, uid=uid, state=state, links=[l.name for l in body.links], control=control, growth=growth,
             control_effort=[j.max_effort for j in body.controlled],
-            growth_effort=[j.max_effort for j in body.growth_joints], joint_index=index,
+            growth_effort=[j.max_effort for j in body.growth_joints],
+            control_velocity=[j.max_velocity for j in body.controlled],
+            growth_velocity=[j.max_velocity for j in body.growth_joints], joint_index=index,
             link_index=[child[l.name] for l in body.links[1:]],
         )
         return self._model
@@ -139,12 +156,31 @@ class PybulletSimulator(Simulator):
             self._model = None
 
     # -- one episode -------------------------------------------------------------------
+    def _vrep_servos(self, m: _Model, joints: list[int], targets, efforts: list[float], velocities: list[float]) -> None:
+        """The V-REP law on ``joints``: commanded velocity clip(P e / dt, +-v_max), effort capped.
+
+        pybullet's motor row asks for ``positionGain * e / dt + velocityGain * (0 - v) + v``,
+        clamped to ``maxVelocity``; with velocityGain 1 the velocity terms cancel and what
+        remains is V-REP's law. ``setJointMotorControlArray`` has no ``maxVelocity`` (and the
+        URDF's velocity limit does not reach the motor), hence one call per joint.
+        """
+        p, cid, gain = self._p, self._cid, self.config.servo_p
+        for i, t, f, v in zip(joints, targets, efforts, velocities):
+            # maxVelocity <= 0 or absent means no clamp in pybullet; omit it for an uncapped joint.
+            cap = {"maxVelocity": float(v)} if math.isfinite(v) else {}
+            p.setJointMotorControl2(
+                m.uid, i, p.POSITION_CONTROL, targetPosition=float(t), targetVelocity=0.0, force=f,
+                positionGain=gain, velocityGain=1.0, physicsClientId=cid, **cap,
+            )
+
     def _start(self, body: Body) -> _Model:
         """Restore the body's start state and set the growth servos' targets."""
         m = self._load(body)
         p, cid = self._p, self._cid
         p.restoreState(m.state, physicsClientId=cid)
-        if m.growth:
+        if m.growth and self._vrep:
+            self._vrep_servos(m, m.growth, [body.extension] * len(m.growth), m.growth_effort, m.growth_velocity)
+        elif m.growth:
             p.setJointMotorControlArray(
                 m.uid, m.growth, p.POSITION_CONTROL,
                 targetPositions=[body.extension] * len(m.growth), targetVelocities=[0.0] * len(m.growth),
@@ -154,6 +190,9 @@ class PybulletSimulator(Simulator):
         return m
 
     def _control_step(self, m: _Model, targets: np.ndarray) -> None:
+        if self._vrep:
+            self._vrep_servos(m, m.control, targets, m.control_effort, m.control_velocity)
+            return
         p, cid = self._p, self._cid
         n = len(m.control)
         p.setJointMotorControlArray(
@@ -286,6 +325,13 @@ class PybulletSimulator(Simulator):
             times=np.arange(1, n + 1) * self.episode.physics_dt, positions=np.array(pos), efforts=np.array(eff)
         )
 
+    def model_inertia(self, body: Body) -> np.ndarray:
+        """Principal moments [L, 3] (kg m^2) of every link, in body order, read back from pybullet."""
+        m = self._load(body)
+        p, cid = self._p, self._cid
+        index = [-1] + m.link_index
+        return np.array([p.getDynamicsInfo(m.uid, i, physicsClientId=cid)[2] for i in index], dtype=float)
+
     def model_mass(self, body: Body) -> float:
         """Sum of the loaded links' masses, read back from pybullet."""
         m = self._load(body)
@@ -294,7 +340,11 @@ class PybulletSimulator(Simulator):
         return float(sum(p.getDynamicsInfo(m.uid, i, physicsClientId=cid)[0] for i in range(-1, n)))
 
     def urdf(self, body: Body) -> str:
-        """The URDF this backend loads for ``body`` (for inspection and other tools)."""
+        """The URDF of ``body`` with every link's own inertia (for inspection and other tools).
+
+        The file loaded differs only where pybullet's importer would zero a link's moments
+        (see :func:`~morphdev_plugins.pybullet.urdf.body_to_urdf`); those are set after loading.
+        """
         return body_to_urdf(body)
 
     def close(self) -> None:

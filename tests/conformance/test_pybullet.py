@@ -45,6 +45,11 @@ def test_config_file_matches_the_schema_and_builds():
     sim.close()
     with pytest.raises(ConfigError, match="sim.revolute_time_constant"):
         _sim(revolute_time_constant=0.0)
+    assert sim.config.servo == "vrep" and sim.config.servo_p == 0.1
+    with pytest.raises(ConfigError, match="sim.servo=velocity: not allowed; choose one of: vrep, pd"):
+        _sim(servo="velocity")
+    with pytest.raises(ConfigError, match="sim.servo_p"):
+        _sim(servo_p=0.0)
 
 
 def test_engine_version():
@@ -62,6 +67,7 @@ def test_urdf_describes_every_link_and_joint():
         el = joints[joint.name]
         assert el.get("type") == joint.kind
         assert float(el.find("limit").get("effort")) == joint.max_effort
+        assert float(el.find("limit").get("velocity")) == joint.max_velocity
         assert el.find("child").get("link") == link.name
 
 
@@ -128,3 +134,47 @@ def test_probe_reports_capped_efforts_per_physics_step():
     assert probe.times[0] == pytest.approx(0.005)
     assert np.max(np.abs(probe.efforts)) == pytest.approx(2.5)  # the cap binds at the step
     assert probe.positions[-1] == pytest.approx(np.pi / 4, abs=1e-2)  # foot friction on the ground
+
+
+def _without_velocity_caps(body):
+    links = [body.links[0]] + [
+        dataclasses.replace(l, joint=dataclasses.replace(l.joint, max_velocity=float("inf"))) for l in body.links[1:]
+    ]
+    return dataclasses.replace(body, links=tuple(links))
+
+
+def test_pd_servo_ignores_the_velocity_cap_and_vrep_applies_it():
+    """servo=pd is the earlier servo bit for bit, whatever Joint.max_velocity says (the URDF's
+    velocity limit does not reach pybullet's motors); servo=vrep caps the velocity."""
+    body = _body(4, 1.0)
+    assert {j.max_velocity for j in body.controlled} == {6.28319}
+    uncapped = _without_velocity_caps(body)
+    t = _targets(body, 2, seed=6)
+    pd = _sim(servo="pd")
+    assert np.array_equal(pd.simulate_batch(body, t).front_end, pd.simulate_batch(uncapped, t).front_end)
+    vrep = _sim()
+    assert not np.array_equal(vrep.simulate_batch(body, t).front_end, vrep.simulate_batch(uncapped, t).front_end)
+
+
+def test_explicit_inertia_is_loaded_as_given(capfd):
+    """The scenes' moments break the triangle inequality, which pybullet's URDF importer
+    answers by zeroing the inertia; the backend sets them after loading instead."""
+    from morphdev_plugins.pybullet.urdf import body_to_urdf, bullet_accepts
+
+    sim = _sim()
+    for inertia in ("scene", "box"):
+        body = get_registry().build("morphology", "legged", {"legs": 4, "inertia": inertia}).body(0.5)
+        want = np.array([l.principal_inertia() for l in body.links])
+        got = sim.model_inertia(body)
+        assert got == pytest.approx(want, rel=1e-12)
+        refused = [not bullet_accepts(m) for m in want]
+        assert any(refused) == (inertia == "scene")
+        # The URDF for other tools carries the real moments; the file loaded, placeholders.
+        shown = ET.fromstring(sim.urdf(body))
+        loaded = ET.fromstring(body_to_urdf(body, loadable=True))
+        for link, moments, bad in zip(body.links, want, refused):
+            ixx = [float(el.find("inertial/inertia").get("ixx")) for el in (shown, loaded)
+                   for el in el.iter("link") if el.get("name") == link.name]
+            assert ixx[0] == moments[0]
+            assert ixx[1] == (link.box_inertia()[0] if bad else moments[0])
+    assert "Bad inertia" not in capfd.readouterr().out

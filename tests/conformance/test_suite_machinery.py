@@ -54,7 +54,7 @@ def test_a_misbehaving_backend_fails():
     pytest.importorskip("pybullet")
     # A servo 20x too slow must fail the step-response check with its measurement.
     with pytest.raises(c.ConformanceError, match="leg0l_swing reaches 90%"):
-        c.check_step_response("pybullet", {"revolute_time_constant": 1.0})
+        c.check_step_response("pybullet", {"servo_p": 0.005})
     # No friction: the trot cannot walk.
     with pytest.raises(c.ConformanceError, match="forward trot moved"):
         c.check_forward_gait("pybullet", {"ground_friction": 0.0})
