@@ -77,6 +77,11 @@ class Simulator(ABC):
     #: The conformance suite (:mod:`morphdev.testing`) asserts what the backend declares.
     deterministic: str | float = 1e-9
 
+    #: How close to the velocity cap the V-REP servo slews (relative), as the conformance
+    #: suite's step-response check asserts it: a velocity constraint meets the cap exactly;
+    #: a motor integrated implicitly approaches it over a few steps.
+    servo_slew_rtol: float = 0.02
+
     def __init__(self, config, episode: EpisodeConfig):
         self.config = config
         self.episode = episode

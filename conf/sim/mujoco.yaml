@@ -4,8 +4,8 @@ name: mujoco
 # the joint's max effort) or pd (the position servo below). See docs/backends.md.
 servo: vrep
 servo_p: 0.1
-vrep_revolute_gain: 5.0      # N m s / rad: how hard the motor drives to the commanded velocity
-vrep_prismatic_gain: 5000.0  # N s / m
+vrep_stiffness: 3.0          # revolute motor gain = this x the joint's effective inertia / dt
+vrep_growth_stiffness: 100.0 # prismatic (growth) motor gain, the same way
 # servo=pd: revolute position servos (the learner's joints), capped at the joint's 2.5 N m.
 revolute_kp: 5.0
 revolute_kv: 0.2

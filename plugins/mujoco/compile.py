@@ -12,9 +12,16 @@ Servos (``config.servo``):
   ``max_effort``. MuJoCo has no clip inside an actuator, so the law is built from parts it
   has: a position actuator with gain k P / dt and no damping whose force range is
   +-k v_max gives k clip(P e / dt, +-v_max); a second, damping-only actuator gives -k qdot;
-  their sum is k (clip(P e / dt, +-v_max) - qdot), a stiff velocity servo of gain k (N m s
-  per rad), and the joint's ``actfrcrange`` caps that sum at ``max_effort``. The velocity
-  term is integrated implicitly (``implicitfast``/``discrete``), so k can be stiff.
+  their sum is k (clip(P e / dt, +-v_max) - qdot), a velocity servo of gain k, and the
+  joint's ``actfrcrange`` caps that sum at ``max_effort``. The gain is set per joint from
+  its effective inertia I at the start pose, k = ``vrep_stiffness`` I / dt: the velocity
+  term is integrated implicitly, so the motor closes the fraction c / (1 + c) of its
+  velocity error each step (c = ``vrep_stiffness``); when the cap binds, MuJoCo applies the
+  capped force explicitly, which overshoots the commanded velocity if k > I / dt (a servo
+  much stiffer than its load chatters between +-cap). So c trades the sag under load
+  (the load / (k P / dt)) against that chatter; ODE solves the motor as a constraint and
+  has neither. Growth joints hold one target for the whole episode, their cap binds only
+  on impacts, so they get a far stiffer c (``vrep_growth_stiffness``).
 - ``pd``: a position servo kp e - kv qdot capped at ``max_effort`` (morphdev's earlier servo).
 
 Actuator order: the controlled joints first, in ``body.controlled`` order (so ``ctrl[:A]``
@@ -143,14 +150,12 @@ def _pd_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig) -> None:
 
 
 def _vrep_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig, timestep: float) -> None:
-    gains = {}
+    """The two actuators of each joint, with unit gain; :func:`set_vrep_gains` scales them."""
     for j in joints:
-        k = config.vrep_revolute_gain if j.kind == "revolute" else config.vrep_prismatic_gain
-        gains[j.name] = k
         act = _target_actuator(spec, j)
-        act.set_to_position(kp=k * config.servo_p / timestep, kv=0.0)
+        act.set_to_position(kp=config.servo_p / timestep, kv=0.0)
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        act.forcerange = [-k * j.max_velocity, k * j.max_velocity]
+        act.forcerange = [-j.max_velocity, j.max_velocity]
         joint = spec.joint(j.name)
         joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
         joint.actfrcrange = [-j.max_effort, j.max_effort]
@@ -159,7 +164,34 @@ def _vrep_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig, timest
         damper.gaintype = mujoco.mjtGain.mjGAIN_FIXED
         damper.gainprm[0] = 0.0
         damper.biastype = mujoco.mjtBias.mjBIAS_AFFINE
-        damper.biasprm[:3] = [0.0, 0.0, -gains[j.name]]
+        damper.biasprm[:3] = [0.0, 0.0, -1.0]
+
+
+def set_vrep_gains(model: mujoco.MjModel, qpos: np.ndarray, n_joints: int, stiffness: np.ndarray) -> np.ndarray:
+    """Scale the V-REP servo of each joint by k = stiffness * I / dt, in place; return the k's.
+
+    I is the joint's effective inertia at ``qpos`` (1 / the diagonal of M^-1 at its dof):
+    how much of the robot moves with it, so a hip carrying the body gets a stiffer motor
+    than a free lower leg, as a velocity constraint would be stiff for both.
+    """
+    d = mujoco.MjData(model)
+    d.qpos[:] = qpos
+    mujoco.mj_fwdPosition(model, d)
+    gains = np.empty(n_joints)
+    unit = np.zeros((1, model.nv))
+    inv = np.zeros((1, model.nv))
+    for a in range(n_joints):
+        dof = model.jnt_dofadr[model.actuator_trnid[a, 0]]
+        unit[:] = 0.0
+        unit[0, dof] = 1.0
+        mujoco.mj_solveM(model, d, inv, unit)
+        k = stiffness[a] / (inv[0, dof] * model.opt.timestep)
+        gains[a] = k
+        model.actuator_gainprm[a, 0] *= k
+        model.actuator_biasprm[a, 1] *= k
+        model.actuator_forcerange[a] *= k
+        model.actuator_biasprm[n_joints + a, 2] *= k
+    return gains
 
 
 def compile_body(body: Body, config: MujocoConfig, timestep: float) -> Compiled:
@@ -174,6 +206,10 @@ def compile_body(body: Body, config: MujocoConfig, timestep: float) -> Compiled:
     qpos[growth_qpos] = body.extension
     ctrl = np.zeros(model.nu)
     ctrl[body.n_controls : body.n_controls + len(body.growth_joints)] = body.extension
+    if config.servo == "vrep":
+        stiffness = np.r_[np.full(body.n_controls, config.vrep_stiffness),
+                          np.full(len(body.growth_joints), config.vrep_growth_stiffness)]
+        set_vrep_gains(model, qpos, len(stiffness), stiffness)
     return Compiled(
         model=model,
         root_qpos=root_qpos,

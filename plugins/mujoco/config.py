@@ -21,10 +21,10 @@ class MujocoConfig:
     # most max_effort (compile.py says how MuJoCo builds it); pd: a position servo (kp, kv).
     servo: str = bounded("vrep", choices=SERVOS, help="joint servo law: vrep (the authors') or pd")
     servo_p: float = bounded(0.1, gt=0.0, le=1.0, help="vrep: V-REP's P, the error fraction corrected per physics step")
-    vrep_revolute_gain: float = bounded(
-        5.0, gt=0.0, help="vrep: how hard a revolute motor drives to its commanded velocity (N m s / rad)")
-    vrep_prismatic_gain: float = bounded(
-        5000.0, gt=0.0, help="vrep: how hard a prismatic motor drives to its commanded velocity (N s / m)")
+    vrep_stiffness: float = bounded(
+        3.0, gt=0.0, help="vrep: revolute motor gain as a multiple of the joint's inertia / dt (more: less sag, more chatter at the cap)")
+    vrep_growth_stiffness: float = bounded(
+        100.0, gt=0.0, help="vrep: prismatic (growth) motor gain as a multiple of the joint's inertia / dt")
     # Revolute position servos (the learner's joints); force capped at the joint's max_effort.
     revolute_kp: float = bounded(5.0, ge=0.0, help="revolute servo stiffness (N m / rad)")
     revolute_kv: float = bounded(0.2, ge=0.0, help="revolute servo damping (N m s / rad)")

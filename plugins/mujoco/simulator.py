@@ -49,6 +49,10 @@ class MujocoSimulator(Simulator):
 
     native_batch = True
     deterministic = "bitwise"  # same controls, same bits (any path, any thread count)
+    #: The V-REP servo's motor closes c / (1 + c) of its velocity error per step
+    #: (c = vrep_stiffness, 3: 3/4), so the second step after a torque-limited start is
+    #: 1/16 = 6.25 % short of the cap (compile.py).
+    servo_slew_rtol = 0.07
     #: Compiled bodies kept (a growth schedule gives a new body every generation).
     cache_size = 8
 
