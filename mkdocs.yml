@@ -28,3 +28,4 @@ nav:
   - Learners: learners.md
   - Evaluators and speed: evaluators.md
   - Reproducing the paper: study.md
+  - The authors' setup: paper-setup.md

@@ -126,7 +126,7 @@ def test_range_of_motion_grows_from_a_fraction_to_90_degrees(stage, deg):
         assert j.max_effort == 2.5
     # Legs stay full length; the growth joints keep their stroke.
     assert body.extension == 0.075 and m.growth_quantity(stage) == pytest.approx(0.175)
-    assert body.start_height == pytest.approx(0.05 + 0.075 + 0.001)
+    assert body.start_height == pytest.approx(0.089 + 0.075)  # the scenes: z_b = 0.089 m + e
     assert all((j.lower, j.upper) == (0.0, 0.075) for j in body.growth_joints)
     # Controller outputs map onto the grown range: o = 1 is the current upper limit.
     assert np.allclose(body.targets_from_unit(np.ones(body.n_controls)), math.radians(deg))

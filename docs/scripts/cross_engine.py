@@ -36,7 +36,7 @@ import yaml
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig, fitness_from
 from morphdev.registry import get_registry
-from morphdev.testing.gaits import trot
+from morphdev.testing.gaits import backward_sign, trot
 
 ROOT = Path(__file__).resolve().parents[2]
 CONF_MORPH = ROOT / "conf" / "morph"
@@ -86,9 +86,13 @@ def phased_gait(body: Body, control_steps: int, phase: Callable[[int, int, int],
     pairs = 1 + max(p for p, _, _ in layout)
     k = np.arange(control_steps, dtype=float)
     out = np.zeros((control_steps, len(layout)))
+    joints = body.controlled
     for a, (pair, side, kind) in enumerate(layout):
         phi = 2 * np.pi * k / PERIOD + phase(pair, side, pairs)
-        out[:, a] = SWING * np.cos(phi) if kind == "swing" else LIFT * np.maximum(0.0, np.sin(phi))
+        if kind == "swing":
+            out[:, a] = SWING * np.cos(phi) * backward_sign(joints[a].axis, "l" if side == 0 else "r")
+        else:
+            out[:, a] = LIFT * np.maximum(0.0, np.sin(phi))
     return out
 
 

@@ -15,6 +15,15 @@ from morphdev.body import Body
 _NAME = re.compile(r"leg(\d+)([lr])_(swing|lift)$")
 
 
+def backward_sign(axis: tuple, side: str) -> float:
+    """+1 if a positive target on this swing joint moves its foot backwards, else -1.
+
+    A foot at y = +-r turned by theta about the axis (0, 0, a_z) moves by -+a_z r sin(theta)
+    along x (left side: +r).
+    """
+    return axis[2] * (1.0 if side == "l" else -1.0)
+
+
 def trot(
     body: Body,
     control_steps: int,
@@ -41,10 +50,7 @@ def trot(
         pair, side, kind = int(m.group(1)), m.group(2), m.group(3)
         phi = 2 * np.pi * k / period + np.pi * ((pair + (side == "r")) % 2)
         if kind == "swing":
-            # A foot at y = +-r turned by theta about axis (0, 0, a_z) moves by -+a_z r sin(theta)
-            # along x: the sign that makes a positive target move this foot backwards.
-            back = joints[a].axis[2] * (1.0 if side == "l" else -1.0)
-            out[:, a] = direction * swing * np.cos(phi) * back
+            out[:, a] = direction * swing * np.cos(phi) * backward_sign(joints[a].axis, side)
         else:
             out[:, a] = lift * np.maximum(0.0, np.sin(phi))
     return out

@@ -30,14 +30,15 @@ servo only) one damping actuator per joint, whose ctrl is unused.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import mujoco
 import numpy as np
 
 from morphdev.body import Body
 
 from .config import MujocoConfig
+from .model import SETTABLE, Compiled, pose, set_vrep_gains
+
+__all__ = ["SETTABLE", "Compiled", "build_spec", "compile_body", "pose", "set_vrep_gains"]
 
 # Contact filtering: robot geoms collide with the ground only, never with each other.
 # MuJoCo collides a pair when (contype1 & conaffinity2) or (contype2 & conaffinity1).
@@ -51,22 +52,6 @@ _INTEGRATORS = {
     "rk4": mujoco.mjtIntegrator.mjINT_RK4,
     "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE,
 }
-
-
-@dataclass
-class Compiled:
-    """A compiled body and the indices the simulator needs."""
-
-    model: mujoco.MjModel
-    root_qpos: int  # qpos address of the free joint (x, y, z, qw, qx, qy, qz)
-    control_qpos: np.ndarray  # qpos addresses of the controlled joints, controller order
-    growth_qpos: np.ndarray  # qpos addresses of the growth joints
-    n_controls: int  # the first n_controls actuators are the controller's
-    link_bodies: np.ndarray  # MuJoCo body id of each link, link order
-    link_geoms: np.ndarray  # geom id of each link's box, link order
-    front_site: int
-    initial_qpos: np.ndarray  # the start pose (root raised, growth joints extended)
-    initial_ctrl: np.ndarray  # controlled targets 0, growth targets = extension
 
 
 def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSpec:
@@ -103,6 +88,9 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
                 name=j.name,
                 type=mujoco.mjtJoint.mjJNT_HINGE if revolute else mujoco.mjtJoint.mjJNT_SLIDE,
                 axis=list(j.axis), range=[j.lower, j.upper], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                # A stiffer limit than MuJoCo's default 0.02 s: pybullet and DART stop a joint
+                # at its range, and the scenes' robots land hard enough to pass a soft one.
+                solref_limit=[config.limit_timeconst, 1.0],
                 armature=config.revolute_armature if revolute else config.prismatic_armature,
             )
         bodies[link.name] = mj_body
@@ -167,58 +155,29 @@ def _vrep_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig, timest
         damper.biasprm[:3] = [0.0, 0.0, -1.0]
 
 
-def set_vrep_gains(model: mujoco.MjModel, qpos: np.ndarray, n_joints: int, stiffness: np.ndarray) -> np.ndarray:
-    """Scale the V-REP servo of each joint by k = stiffness * I / dt, in place; return the k's.
-
-    I is the joint's effective inertia at ``qpos`` (1 / the diagonal of M^-1 at its dof):
-    how much of the robot moves with it, so a hip carrying the body gets a stiffer motor
-    than a free lower leg, as a velocity constraint would be stiff for both.
-    """
-    d = mujoco.MjData(model)
-    d.qpos[:] = qpos
-    mujoco.mj_fwdPosition(model, d)
-    gains = np.empty(n_joints)
-    unit = np.zeros((1, model.nv))
-    inv = np.zeros((1, model.nv))
-    for a in range(n_joints):
-        dof = model.jnt_dofadr[model.actuator_trnid[a, 0]]
-        unit[:] = 0.0
-        unit[0, dof] = 1.0
-        mujoco.mj_solveM(model, d, inv, unit)
-        k = stiffness[a] / (inv[0, dof] * model.opt.timestep)
-        gains[a] = k
-        model.actuator_gainprm[a, 0] *= k
-        model.actuator_biasprm[a, 1] *= k
-        model.actuator_forcerange[a] *= k
-        model.actuator_biasprm[n_joints + a, 2] *= k
-    return gains
-
-
 def compile_body(body: Body, config: MujocoConfig, timestep: float) -> Compiled:
-    """Compile ``body`` and collect the indices of its joints, links and front site."""
+    """Compile ``body``, collect the indices of its joints, links and front site, and
+    :func:`~.model.pose` it (start state, V-REP gains)."""
     model = build_spec(body, config, timestep).compile()
-    jnt = lambda name: int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)])
-    control_qpos = np.array([jnt(j.name) for j in body.controlled], dtype=int)
-    growth_qpos = np.array([jnt(j.name) for j in body.growth_joints], dtype=int)
-    root_qpos = jnt("root")
-    qpos = model.qpos0.copy()
-    qpos[root_qpos : root_qpos + 7] = [0.0, 0.0, body.start_height, 1.0, 0.0, 0.0, 0.0]
-    qpos[growth_qpos] = body.extension
-    ctrl = np.zeros(model.nu)
-    ctrl[body.n_controls : body.n_controls + len(body.growth_joints)] = body.extension
-    if config.servo == "vrep":
-        stiffness = np.r_[np.full(body.n_controls, config.vrep_stiffness),
-                          np.full(len(body.growth_joints), config.vrep_growth_stiffness)]
-        set_vrep_gains(model, qpos, len(stiffness), stiffness)
-    return Compiled(
+    name2id = lambda kind, name: mujoco.mj_name2id(model, kind, name)
+    jnt = lambda name: int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, name)])
+    servoed = body.controlled + body.growth_joints
+    compiled = Compiled(
         model=model,
-        root_qpos=root_qpos,
-        control_qpos=control_qpos,
-        growth_qpos=growth_qpos,
+        root_qpos=jnt("root"),
+        control_qpos=np.array([jnt(j.name) for j in body.controlled], dtype=int),
+        growth_qpos=np.array([jnt(j.name) for j in body.growth_joints], dtype=int),
         n_controls=body.n_controls,
-        link_bodies=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, l.name) for l in body.links]),
-        link_geoms=np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{l.name}_box") for l in body.links]),
-        front_site=mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "front"),
-        initial_qpos=qpos,
-        initial_ctrl=ctrl,
+        link_bodies=np.array([name2id(mujoco.mjtObj.mjOBJ_BODY, l.name) for l in body.links]),
+        link_geoms=np.array([name2id(mujoco.mjtObj.mjOBJ_GEOM, f"{l.name}_box") for l in body.links]),
+        front_site=name2id(mujoco.mjtObj.mjOBJ_SITE, "front"),
+        joint_ids=np.array([name2id(mujoco.mjtObj.mjOBJ_JOINT, j.name) for j in servoed], dtype=int),
+        unit_gainprm=model.actuator_gainprm.copy(),
+        unit_biasprm=model.actuator_biasprm.copy(),
+        unit_forcerange=model.actuator_forcerange.copy(),
+        compiled_height=body.start_height,
+        compiled_center=model.stat.center.copy(),
+        scratch=mujoco.MjData(model),
     )
+    pose(compiled, body, config)
+    return compiled
