@@ -114,7 +114,7 @@ def test_default_grows_leg_length_and_keeps_full_range_and_torque():
     for stage in (0.0, 0.5, 1.0):
         body = m.body(stage)
         assert body.extension == pytest.approx(0.075 * stage)
-        assert all((j.lower, j.upper, j.max_effort) == (-math.pi / 2, math.pi / 2, 2.5) for j in body.controlled)
+        assert all((*j.target_range, j.max_effort) == (-math.pi / 2, math.pi / 2, 2.5) for j in body.controlled)
 
 
 @pytest.mark.parametrize("stage,deg", [(0.0, 22.5), (0.5, 56.25), (1.0, 90.0), (-1.0, 22.5), (2.0, 90.0)])
@@ -136,7 +136,7 @@ def test_range_of_motion_grows_from_a_fraction_to_90_degrees(stage, deg):
 def test_torque_grows_from_a_fraction_to_the_papers_cap(stage, cap):
     body = legged(grows="torque", torque_start_fraction=0.4).body(stage)
     assert all(j.max_effort == pytest.approx(cap) for j in body.controlled)
-    assert all((j.lower, j.upper) == (-math.pi / 2, math.pi / 2) for j in body.controlled)
+    assert all(j.target_range == (-math.pi / 2, math.pi / 2) for j in body.controlled)
     assert body.extension == 0.075
 
 

@@ -119,9 +119,9 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
 
 def _target_actuator(spec: mujoco.MjSpec, j) -> mujoco.MjsActuator:
     act = spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-    # Targets outside the joint's range are clamped, as a real servo's setpoint would be.
+    # Targets outside the target range are clamped, as a real servo's setpoint would be.
     act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-    act.ctrlrange = [j.lower, j.upper]
+    act.ctrlrange = list(j.target_range)
     return act
 
 
