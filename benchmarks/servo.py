@@ -6,7 +6,9 @@ random controllers, timed interleaved in one process so that load hits every var
 
 Writes its table into ``results.md`` between the markers below (the rest of the file is left
 as it is). The raw engine (``mujoco.rollout`` on one thread, the default run's path) is
-timed, so the numbers are the model's cost alone.
+timed, so the numbers are the model's cost alone. Timed as this thread's CPU time
+(``time.thread_time``: one thread runs the episodes), so that other processes sharing the
+cores slow the wall clock but not the comparison.
 """
 from __future__ import annotations
 
@@ -44,19 +46,19 @@ def measure(episodes: int, repeats: int, seed: int) -> dict:
     best = {key: 0.0 for key in setups}
     for _ in range(repeats):
         for key, (sim, body, targets) in setups.items():
-            t = time.perf_counter()
+            t = time.thread_time()
             rawmod.mujoco_rollout(sim, body, targets, 1)
-            best[key] = max(best[key], len(targets) / (time.perf_counter() - t))
+            best[key] = max(best[key], len(targets) / (time.thread_time() - t))
     return best
 
 
 def render(best: dict, episodes: int, repeats: int, load: tuple) -> str:
-    lines = [BEGIN, "## Servo and layout: before / after (MuJoCo, raw `mujoco.rollout`, 1 thread)", "",
+    lines = [BEGIN, "## Servo and layout: before / after (MuJoCo, raw `mujoco.rollout`, 1 thread, CPU time)", "",
              f"Command: `python -m benchmarks.servo --episodes {episodes} --repeats {repeats}`. "
              f"Full growth, random controllers (the same per robot), best of {repeats} interleaved repeats. "
              f"Load average before / after: {load[0]} / {load[1]}. Before = `morph.layout=compact sim.servo=pd`, "
              "after = the defaults (`scene`, `vrep`); the target: after >= 0.9 x before.", "",
-             "| robot | layout | servo | episodes/s | x before |", "|---|---|---|---|---|"]
+             "| robot | layout | servo | episodes per CPU second | x before |", "|---|---|---|---|---|"]
     for morph in MORPHS:
         before = best[morph, "compact", "pd"]
         for layout, servo in VARIANTS:
