@@ -152,16 +152,16 @@ class Body:
         """A hashable identity of what a compiled model is built from: ``key()`` without the
         start state (``start_height``, ``extension``), which a backend sets per episode.
 
-        ``settable`` names :class:`Joint` fields (``"lower"``, ``"upper"``, ``"max_effort"``)
-        that the caller writes into its compiled model itself; they are left out too, so
-        bodies differing only in them share one model.
+        ``settable`` names :class:`Joint` fields (e.g. ``"lower"``, ``"upper"``,
+        ``"max_effort"``) that the caller writes into its compiled model itself; they are
+        left out too, so bodies differing only in them share one model.
         """
-        unknown = set(settable) - {"lower", "upper", "max_effort"}
+        unknown = set(settable) - (set(Joint.__dataclass_fields__) - {"name", "kind", "axis", "role"})
         if unknown:
             raise ValueError(f"structure_key: {sorted(unknown)} are not settable joint fields")
-        blank = dict.fromkeys(settable)
         links = self.links
-        if blank:
+        if settable:
+            blank = dict.fromkeys(settable)
             # Every other Joint field stays in the key: replace() keeps them as they are.
             links = tuple(link if link.joint is None else replace(link, joint=replace(link.joint, **blank))
                           for link in links)

@@ -5,6 +5,7 @@ the backend declares ``deterministic = 1e-9``).
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -60,10 +61,15 @@ def test_mass_matches_the_description(legs):
     assert DartSimulator().model_mass(body) == pytest.approx(body.total_mass, rel=1e-12)
 
 
-def test_model_is_cached_per_body(sim, quadruped):
+def test_world_is_cached_per_structure_and_set_per_body(quadruped):
+    s = DartSimulator(DartConfig(), EP)
     a, b = quadruped.body(0.0), quadruped.body(1.0)
-    assert sim.compiled(a) is sim.compiled(quadruped.body(0.0))
-    assert sim.compiled(a) is not sim.compiled(b)
+    world = s.compiled(a)
+    assert world.q0[5] == a.start_height
+    assert s.compiled(b) is world and world.q0[5] == b.start_height
+    assert np.all(world.q0[world.growth_dofs] == b.extension)
+    assert s.compiled(dataclasses.replace(b, friction=0.5)) is not world
+    assert s.compiles == 2
 
 
 @pytest.mark.parametrize("stage", [0.0, 1.0])
@@ -82,9 +88,11 @@ def test_stands_at_the_predicted_height(sim, quadruped, stage):
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])
-def test_revolute_ranges_are_enforced(sim, quadruped, sign):
-    body = quadruped.body(1.0)
-    lo, hi = body.control_ranges()
+def test_revolute_ranges_are_enforced(sim, sign):
+    # grows=range_of_motion: the joints stop at the targets' span (else they turn +-pi).
+    body = get_registry().build("morphology", "legged", {"legs": 4, "grows": "range_of_motion"}).body(1.0)
+    lo = np.array([j.lower for j in body.controlled])
+    hi = np.array([j.upper for j in body.controlled])
     targets = np.full((EP.control_steps, body.n_controls), sign * 3.0)  # beyond +-90 degrees
     q = joint_positions(body, sim.trajectory(body, targets))
     for a, joint in enumerate(body.controlled):
@@ -185,11 +193,15 @@ def test_threads_give_the_same_results(quadruped):
 def test_cache_keeps_the_latest_bodies(quadruped):
     from morphdev_plugins.dart.simulator import CACHED_BODIES
 
+    from morphdev_plugins.dart.builder import SETTABLE
+
     s = DartSimulator()
-    bodies = [quadruped.body(i / 10) for i in range(CACHED_BODIES + 2)]
-    for body in bodies:
-        s.compiled(body)
-    assert len(s._cache) == CACHED_BODIES and bodies[-1].key() in s._cache
+    body = quadruped.body(0.5)
+    bodies = [dataclasses.replace(body, friction=1.0 + i / 10) for i in range(CACHED_BODIES + 2)]
+    for b in bodies:
+        s.compiled(b)
+    assert len(s._cache) == CACHED_BODIES and bodies[-1].structure_key(*SETTABLE) in s._cache
+    assert bodies[0].structure_key(*SETTABLE) not in s._cache
 
 
 @pytest.mark.parametrize("inertia", ["scene", "box"])

@@ -73,7 +73,7 @@ def test_compiled_mass_and_start_pose(sim, legs):
     body = morphology(legs).body(0.5)
     assert sim.model_mass(body) == pytest.approx(body.total_mass, abs=1e-12)
     c = sim.compiled(body)
-    assert sim.compiled(body) is c  # cached by body.key()
+    assert sim.compiled(body) is c  # cached by the body's structure
     joints = body.n_controls + len(body.growth_joints)
     assert c.model.nu == 2 * joints  # V-REP servo: a target actuator and a damper per joint
     d = mujoco.MjData(c.model)

@@ -13,7 +13,7 @@ self-collision check stays off, so the only contacts are robot-vs-ground.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import dartpy as dart
 import numpy as np
@@ -21,11 +21,18 @@ import numpy as np
 from morphdev.body import Body, Link
 
 GROUND_SIZE = (200.0, 200.0, 1.0)  # m; its top face is the plane z = 0
+#: Joint fields :func:`pose` sets on a built world (left out of its cache key).
+SETTABLE = ("lower", "upper", "target_lower", "target_upper", "max_effort")
 
 
 @dataclass
 class CompiledBody:
-    """A world holding one robot, with the index maps the stepping loop needs."""
+    """A world holding one robot, with the index maps the stepping loop needs.
+
+    One world serves every body of the same structure: the limits, caps and start state
+    below (and on the skeleton's joints) are those of ``posed``, the last body given to
+    :func:`pose`.
+    """
 
     world: dart.simulation.World
     robot: dart.dynamics.Skeleton
@@ -37,10 +44,12 @@ class CompiledBody:
     max_velocity: np.ndarray  # [n_dofs] the servo's velocity cap (Joint.max_velocity; inf for the root)
     joint_lower: np.ndarray  # position limits of the joint_dofs, same order
     joint_upper: np.ndarray
-    control_lower: np.ndarray  # position range of each controlled joint (controller order)
+    control_lower: np.ndarray  # target range of each controlled joint (controller order)
     control_upper: np.ndarray
     q0: np.ndarray  # start positions [n_dofs]
     centers: np.ndarray  # [L, 3] box centre of each link in its own frame
+    joints: list = field(default_factory=list)  # the DART joint of each body.links[1:]
+    posed: tuple | None = None  # body.key() of the body the world holds
 
 
 def link_inertia(link: Link) -> dart.dynamics.Inertia:
@@ -106,14 +115,10 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
                 joint, node = robot.createPrismaticJointAndBodyNodePair(parent)
             joint.setAxis(np.asarray(link.joint.axis, dtype=float))
             joint.setTransformFromParentBodyNode(_translation(link.origin))
-            joint.setPositionLowerLimit(0, link.joint.lower)
-            joint.setPositionUpperLimit(0, link.joint.upper)
-            joint.setLimitEnforcement(True)
+            joint.setLimitEnforcement(True)  # at the limits pose() sets
             # A velocity servo: the constraint solver finds the effort (within the cap)
             # that gives the commanded velocity; the position law runs in Python.
-            joint.setActuatorType(dart.dynamics.ActuatorType.SERVO)
-            joint.setForceLowerLimit(0, -link.joint.max_effort)
-            joint.setForceUpperLimit(0, link.joint.max_effort)
+            joint.setActuatorType(dart.dynamics.ActuatorType.SERVO)  # capped by pose()
             joint.setDampingCoefficient(0, 0.0)
             joint.setCoulombFriction(0, 0.0)
         joint.setName(link.joint.name if link.joint is not None else "root")
@@ -127,20 +132,9 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
     name_to_dof = {}
     for link in body.links[1:]:
         name_to_dof[link.joint.name] = robot.getJoint(link.joint.name).getIndexInSkeleton(0)
-    control = np.array([name_to_dof[j.name] for j in body.controlled], dtype=int)
-    growth = np.array([name_to_dof[j.name] for j in body.growth_joints], dtype=int)
-    joint_dofs = np.array([name_to_dof[link.joint.name] for link in body.links[1:]], dtype=int)
-    max_effort = np.zeros(robot.getNumDofs())
     max_velocity = np.full(robot.getNumDofs(), np.inf)
     for link in body.links[1:]:
-        max_effort[name_to_dof[link.joint.name]] = link.joint.max_effort
         max_velocity[name_to_dof[link.joint.name]] = link.joint.max_velocity
-
-    q0 = np.zeros(robot.getNumDofs())
-    # Free joint coordinates are [rotation vector, translation]: root at start height.
-    q0[3:6] = np.asarray(body.root.origin, dtype=float)
-    q0[5] = body.start_height
-    q0[growth] = body.extension
 
     world = dart.simulation.World()
     world.setGravity(np.array([0.0, 0.0, -9.81]))
@@ -149,19 +143,50 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
     world.addSkeleton(_ground(body.friction))
     solver = world.getConstraintSolver()
     solver.setCollisionDetector(_collision_detector(collision_detector))
-    return CompiledBody(
+    cb = CompiledBody(
         world=world,
         robot=robot,
         nodes=order,
-        control_dofs=control,
-        growth_dofs=growth,
-        joint_dofs=joint_dofs,
-        max_effort=max_effort,
+        control_dofs=np.array([name_to_dof[j.name] for j in body.controlled], dtype=int),
+        growth_dofs=np.array([name_to_dof[j.name] for j in body.growth_joints], dtype=int),
+        joint_dofs=np.array([name_to_dof[link.joint.name] for link in body.links[1:]], dtype=int),
+        max_effort=np.zeros(robot.getNumDofs()),
         max_velocity=max_velocity,
-        joint_lower=np.array([link.joint.lower for link in body.links[1:]], dtype=float),
-        joint_upper=np.array([link.joint.upper for link in body.links[1:]], dtype=float),
-        control_lower=np.array([j.lower for j in body.controlled], dtype=float),
-        control_upper=np.array([j.upper for j in body.controlled], dtype=float),
-        q0=q0,
+        joint_lower=np.empty(0),
+        joint_upper=np.empty(0),
+        control_lower=np.empty(0),
+        control_upper=np.empty(0),
+        q0=np.zeros(robot.getNumDofs()),
         centers=np.array([link.center for link in body.links], dtype=float),
+        joints=[robot.getJoint(link.joint.name) for link in body.links[1:]],
     )
+    pose(cb, body)
+    return cb
+
+
+def pose(cb: CompiledBody, body: Body) -> None:
+    """Set ``body``'s joint limits, servo caps and start positions on ``cb`` (which must
+    have its structure, ``body.structure_key(*SETTABLE)``).
+
+    DART reads the limits and caps from the joints at every step, so a world built for
+    another stage and set here steps as one built for ``body`` (tested within the
+    backend's tolerance).
+    """
+    links = body.links[1:]
+    for joint, link in zip(cb.joints, links):
+        joint.setPositionLowerLimit(0, link.joint.lower)
+        joint.setPositionUpperLimit(0, link.joint.upper)
+        joint.setForceLowerLimit(0, -link.joint.max_effort)
+        joint.setForceUpperLimit(0, link.joint.max_effort)
+    cb.max_effort[cb.joint_dofs] = [link.joint.max_effort for link in links]
+    cb.joint_lower = np.array([link.joint.lower for link in links], dtype=float)
+    cb.joint_upper = np.array([link.joint.upper for link in links], dtype=float)
+    cb.control_lower = np.array([j.target_range[0] for j in body.controlled], dtype=float)
+    cb.control_upper = np.array([j.target_range[1] for j in body.controlled], dtype=float)
+    q0 = np.zeros(cb.robot.getNumDofs())
+    # Free joint coordinates are [rotation vector, translation]: root at start height.
+    q0[3:6] = np.asarray(body.root.origin, dtype=float)
+    q0[5] = body.start_height
+    q0[cb.growth_dofs] = body.extension
+    cb.q0 = q0
+    cb.posed = body.key()

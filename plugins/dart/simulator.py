@@ -29,7 +29,7 @@ from .config import DartConfig
 MAX_SPEED = 1.0e3
 # m or rad: any generalized coordinate beyond this means the state has blown up.
 MAX_COORDINATE = 1.0e3
-# Compiled worlds kept per simulator (oldest dropped first).
+# Compiled worlds (one per body structure) kept per simulator, oldest dropped first.
 CACHED_BODIES = 8
 
 
@@ -65,22 +65,30 @@ class DartSimulator(Simulator):
     def __init__(self, config: DartConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or DartConfig(), episode or EpisodeConfig())
         self._cache: dict[tuple, object] = {}
+        self.compiles = 0  # worlds built by this simulator (growth reuses them)
         self._extra: list[DartSimulator] = []  # one more simulator per extra thread
         self._pool = None
         self._pool_size = 0
 
     # -- model cache and reset ------------------------------------------------------------
     def compiled(self, body: Body):
-        """The world built for ``body`` (cached by ``body.key()``)."""
-        key = body.key()
-        if key not in self._cache:
-            from .builder import compile_body
+        """The world built for ``body``'s structure, set to ``body`` (see ``CompiledBody``).
 
-            # A growing body is a new key every generation: keep only the latest few.
+        Bodies differing only in start state, joint limits or caps (every growth of the
+        legged family) share one world; :func:`~.builder.pose` sets their differences.
+        """
+        from .builder import SETTABLE, compile_body, pose
+
+        key = body.structure_key(*SETTABLE)
+        cb = self._cache.get(key)
+        if cb is None:
             while len(self._cache) >= CACHED_BODIES:
                 self._cache.pop(next(iter(self._cache)))
-            self._cache[key] = compile_body(body, self.episode.physics_dt, self.config.collision_detector)
-        return self._cache[key]
+            cb = self._cache[key] = compile_body(body, self.episode.physics_dt, self.config.collision_detector)
+            self.compiles += 1
+        elif cb.posed != body.key():
+            pose(cb, body)
+        return cb
 
     def _reset(self, cb) -> None:
         """Back to the start pose: positions, velocities, forces, commands, contacts, time."""
@@ -108,9 +116,11 @@ class DartSimulator(Simulator):
 
         ``on_control_step(cb)`` runs at the start pose and after every control step,
         ``on_physics_step(cb)`` after every physics step (recording hooks). Returns (front
-        start, front end, unstable). Never raises on a blow-up.
+        start, front end, unstable). Never raises on a blow-up. ``cb``: ``compiled(body)``,
+        when the caller already has it (a batch looks it up once).
         """
-        cb = self.compiled(body)
+        if cb is None:
+            cb = self.compiled(body)
         self._reset(cb)
         robot, world = cb.robot, cb.world
         gain, vmax = self._servo_law(cb)
@@ -127,9 +137,10 @@ class DartSimulator(Simulator):
         try:
             for k in range(self.episode.control_steps):
                 q = robot.getPositions()
-                # Setpoints are clipped to the joint range (as MuJoCo's ctrlrange does): at a
-                # position limit DART's joint constraint replaces the servo by the stop, so a
-                # servo aimed past the limit would press on it with unbounded force.
+                # Setpoints are clipped to the target range, inside the joint range (as
+                # MuJoCo's ctrlrange does): at a position limit DART's joint constraint
+                # replaces the servo by the stop, so a servo aimed past the limit would press
+                # on it with unbounded force.
                 setpoint[cb.control_dofs] = np.clip(
                     targets_at(k, q[cb.control_dofs]), cb.control_lower, cb.control_upper
                 )
@@ -289,7 +300,7 @@ class DartSimulator(Simulator):
             positions.append(cb.robot.getPosition(dof))
             efforts.append(joint.getConstraintImpulse(0) / dt)
 
-        self._episode(body, lambda k, obs: targets[k], on_physics_step=record)
+        self._episode(body, lambda k, obs: targets[k], on_physics_step=record, cb=cb)
         return JointProbe(np.asarray(times), np.asarray(positions), np.asarray(efforts))
 
     def model_inertia(self, body: Body) -> np.ndarray:

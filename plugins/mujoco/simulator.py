@@ -25,7 +25,7 @@ from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
 from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
 
-from .compile import Compiled, compile_body
+from .compile import SETTABLE, Compiled, compile_body, pose
 from .config import MujocoConfig
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -45,7 +45,14 @@ def _no_log_file() -> None:
 
 
 class MujocoSimulator(Simulator):
-    """MuJoCo backend (``sim=mujoco``). Compiled models are cached by ``body.key()``."""
+    """MuJoCo backend (``sim=mujoco``).
+
+    Compiled models are cached by the body's structure (``Body.structure_key`` without the
+    joints' limits and caps): a body that differs from a cached one only in its start
+    height, leg extension, joint ranges or servo caps is written into that model in place
+    (:func:`~.model.pose`), with the fields a fresh compile would give. ``compiles``
+    counts the models compiled.
+    """
 
     native_batch = True
     deterministic = "bitwise"  # same controls, same bits (any path, any thread count)
@@ -53,7 +60,7 @@ class MujocoSimulator(Simulator):
     #: (c = vrep_stiffness, 3: 3/4), so the second step after a torque-limited start is
     #: 1/16 = 6.25 % short of the cap (compile.py).
     servo_slew_rtol = 0.07
-    #: Compiled bodies kept (a growth schedule gives a new body every generation).
+    #: Compiled structures kept, least recently used dropped (growth changes no structure).
     cache_size = 8
 
     def __init__(self, config: MujocoConfig | None = None, episode: EpisodeConfig | None = None):
@@ -61,21 +68,27 @@ class MujocoSimulator(Simulator):
         _no_log_file()
         self._cache: OrderedDict[tuple, tuple[Compiled, list[mujoco.MjData]]] = OrderedDict()
         self._pools: dict[int, mujoco.rollout.Rollout] = {}
+        self.compiles = 0  # models compiled by this simulator (growth reuses them)
 
     # -- models and data ------------------------------------------------------------------
 
     def compiled(self, body: Body) -> Compiled:
-        """The compiled model of ``body`` (cached by ``body.key()``)."""
+        """The compiled model of ``body``, posed for it (see :class:`~.model.Compiled`)."""
         return self._entry(body)[0]
 
     def _entry(self, body: Body) -> tuple[Compiled, list[mujoco.MjData]]:
-        key = body.key()
+        # Bodies that differ only in start state, joint ranges or caps (every growth the
+        # legged family has) share one model; pose() writes their differences into it.
+        key = body.structure_key(*SETTABLE)
         entry = self._cache.get(key)
         if entry is None:
             entry = (compile_body(body, self.config, self.episode.physics_dt), [])
+            self.compiles += 1
             self._cache[key] = entry
             while len(self._cache) > self.cache_size:
                 self._cache.popitem(last=False)
+        elif entry[0].posed != body.key():
+            pose(entry[0], body, self.config)
         self._cache.move_to_end(key)
         return entry
 

@@ -5,17 +5,16 @@ Why a generated URDF rather than ``createMultiBody``: the URDF is one readable a
 it carries limits, efforts and every link's inertia (loaded with
 ``URDF_USE_INERTIA_FROM_FILE``, so pybullet does not recompute them; moments its importer
 would refuse are set with ``changeDynamics`` after loading), and loading it is a
-one-off cost per body: the loaded model is cached per ``body.key()`` and every episode
-starts from ``restoreState`` (~3 us) instead of a reload (~22 ms).
+one-off cost per body structure: the loaded model is kept while bodies share its
+structure (growth changes only start states, limits and caps, given to it by
+:func:`~.model.pose`) and every episode starts from ``restoreState`` (~3 us) instead of
+a reload (~22 ms).
 
 pybullet is imported inside the class, so importing this module stays cheap.
 """
 from __future__ import annotations
 
 import math
-import os
-import tempfile
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,26 +23,8 @@ from morphdev.episode import EpisodeConfig
 from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
 
 from .config import PybulletConfig
-from .urdf import body_to_urdf, bullet_accepts
-
-
-@dataclass
-class _Model:
-    """A body loaded into this client, with its saved start state."""
-
-    key: tuple
-    uid: int
-    state: int
-    links: list[str]  # link names in body order (root first)
-    control: list[int]  # pybullet joint indices of the controlled joints, controller order
-    growth: list[int]  # joint indices of the growth joints
-    control_effort: list[float]
-    growth_effort: list[float]
-    control_velocity: list[float]  # Joint.max_velocity of each controlled joint (inf: no cap)
-    growth_velocity: list[float]
-    joint_index: dict[str, int]
-    link_index: list[int]  # pybullet link index of body.links[1:], in body order
-
+from .model import SETTABLE, Model, load, pose
+from .urdf import body_to_urdf
 
 def _rotate(q: tuple, v: np.ndarray) -> np.ndarray:
     """Rotate ``v`` by the pybullet quaternion ``q`` = (x, y, z, w)."""
@@ -92,61 +73,21 @@ class PybulletSimulator(Simulator):
         self._kp_rev = min(1.0, ep.physics_dt / c.revolute_time_constant)
         self._kp_pri = min(1.0, ep.physics_dt / c.prismatic_time_constant)
         self._vrep = c.servo == "vrep"
-        self._model: _Model | None = None  # one body at a time: others would collide with it
+        self._model: Model | None = None  # one body at a time: others would collide with it
+        self.compiles = 0  # URDF loads by this simulator (growth reuses the loaded model)
 
     # -- model cache -------------------------------------------------------------------
-    def _load(self, body: Body) -> _Model:
-        key = body.key()
-        if self._model is not None and self._model.key == key:
-            return self._model
+    def _load(self, body: Body) -> Model:
+        """The loaded model of ``body``: the one loaded if it has ``body``'s structure (given
+        ``body``'s start state, limits and caps), else a new load."""
+        m = self._model
+        if m is not None and m.structure == body.structure_key(*SETTABLE):
+            if m.posed != body.key():
+                pose(self._p, self._cid, m, body)
+            return m
         self._drop()
-        p, cid = self._p, self._cid
-        fd, path = tempfile.mkstemp(suffix=".urdf", prefix="morphdev_")
-        try:
-            with os.fdopen(fd, "w") as f:
-                f.write(body_to_urdf(body, loadable=True))
-            ox, oy, _ = body.root.origin
-            uid = p.loadURDF(
-                path,
-                basePosition=(ox, oy, body.start_height),
-                flags=p.URDF_USE_INERTIA_FROM_FILE,
-                physicsClientId=cid,
-            )
-        finally:
-            os.unlink(path)
-        # pybullet numbers joints in its own parse order: map by name, never by position.
-        index: dict[str, int] = {}
-        child: dict[str, int] = {}
-        for i in range(p.getNumJoints(uid, physicsClientId=cid)):
-            info = p.getJointInfo(uid, i, physicsClientId=cid)
-            index[info[1].decode()] = i
-            child[info[12].decode()] = i
-        for i in range(-1, p.getNumJoints(uid, physicsClientId=cid)):
-            p.changeDynamics(
-                uid, i, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
-                lateralFriction=body.friction, restitution=0.0, physicsClientId=cid,
-            )
-        # Moments the URDF importer would have zeroed (body_to_urdf wrote a placeholder):
-        # changeDynamics takes them as they are. restoreState leaves them alone.
-        for link in body.links:
-            if not bullet_accepts(link.principal_inertia()):
-                i = -1 if link.joint is None else child[link.name]
-                p.changeDynamics(uid, i, localInertiaDiagonal=link.principal_inertia(), physicsClientId=cid)
-        control = [index[j.name] for j in body.controlled]
-        growth = [index[j.name] for j in body.growth_joints]
-        for i in control:
-            p.resetJointState(uid, i, 0.0, 0.0, physicsClientId=cid)
-        for i in growth:
-            p.resetJointState(uid, i, body.extension, 0.0, physicsClientId=cid)
-        state = p.saveState(physicsClientId=cid)
-        self._model = _Model(
-            key=key, uid=uid, state=state, links=[l.name for l in body.links], control=control, growth=growth,
-            control_effort=[j.max_effort for j in body.controlled],
-            growth_effort=[j.max_effort for j in body.growth_joints],
-            control_velocity=[j.max_velocity for j in body.controlled],
-            growth_velocity=[j.max_velocity for j in body.growth_joints], joint_index=index,
-            link_index=[child[l.name] for l in body.links[1:]],
-        )
+        self.compiles += 1
+        self._model = load(self._p, self._cid, body)
         return self._model
 
     def _drop(self) -> None:
@@ -156,7 +97,7 @@ class PybulletSimulator(Simulator):
             self._model = None
 
     # -- one episode -------------------------------------------------------------------
-    def _vrep_servos(self, m: _Model, joints: list[int], targets, efforts: list[float], velocities: list[float]) -> None:
+    def _vrep_servos(self, m: Model, joints: list[int], targets, efforts: list[float], velocities: list[float]) -> None:
         """The V-REP law on ``joints``: commanded velocity clip(P e / dt, +-v_max), effort capped.
 
         pybullet's motor row asks for ``positionGain * e / dt + velocityGain * (0 - v) + v``,
@@ -173,7 +114,7 @@ class PybulletSimulator(Simulator):
                 positionGain=gain, velocityGain=1.0, physicsClientId=cid, **cap,
             )
 
-    def _start(self, body: Body) -> _Model:
+    def _start(self, body: Body) -> Model:
         """Restore the body's start state and set the growth servos' targets."""
         m = self._load(body)
         p, cid = self._p, self._cid
@@ -189,7 +130,7 @@ class PybulletSimulator(Simulator):
             )
         return m
 
-    def _control_step(self, m: _Model, targets: np.ndarray) -> None:
+    def _control_step(self, m: Model, targets: np.ndarray) -> None:
         if self._vrep:
             self._vrep_servos(m, m.control, targets, m.control_effort, m.control_velocity)
             return
@@ -202,18 +143,18 @@ class PybulletSimulator(Simulator):
             velocityGains=[self.config.velocity_gain] * n, physicsClientId=cid,
         )
 
-    def _root_pose(self, m: _Model, body: Body) -> tuple[np.ndarray, tuple]:
+    def _root_pose(self, m: Model, body: Body) -> tuple[np.ndarray, tuple]:
         """World position of the root's box centre and its orientation (x, y, z, w)."""
         pos, quat = self._p.getBasePositionAndOrientation(m.uid, physicsClientId=self._cid)
         return np.asarray(pos, dtype=float), quat
 
-    def _front(self, m: _Model, body: Body) -> np.ndarray:
+    def _front(self, m: Model, body: Body) -> np.ndarray:
         pos, quat = self._root_pose(m, body)
         # The base pose pybullet reports is its inertial frame, at the root box centre.
         offset = np.asarray(body.front, dtype=float) - np.asarray(body.root.center, dtype=float)
         return pos + _rotate(quat, offset)
 
-    def _blown_up(self, m: _Model, body: Body) -> bool:
+    def _blown_up(self, m: Model, body: Body) -> bool:
         pos, _ = self._root_pose(m, body)
         vel, _ = self._p.getBaseVelocity(m.uid, physicsClientId=self._cid)
         if not (np.all(np.isfinite(pos)) and all(math.isfinite(v) for v in vel)):
@@ -272,7 +213,7 @@ class PybulletSimulator(Simulator):
         s, e, u = self._episode(body, targets)
         return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
 
-    def _link_poses(self, m: _Model) -> tuple[np.ndarray, np.ndarray]:
+    def _link_poses(self, m: Model) -> tuple[np.ndarray, np.ndarray]:
         """Box-centre positions [L, 3] and quaternions (w, x, y, z) [L, 4] of every link."""
         p, cid = self._p, self._cid
         pos, quat = p.getBasePositionAndOrientation(m.uid, physicsClientId=cid)
@@ -291,7 +232,7 @@ class PybulletSimulator(Simulator):
         frames = [self._link_poses(m)]
         fronts = [self._front(m, body)]
 
-        def record(model: _Model) -> None:
+        def record(model: Model) -> None:
             frames.append(self._link_poses(model))
             fronts.append(self._front(model, body))
 
@@ -314,7 +255,7 @@ class PybulletSimulator(Simulator):
         pos: list[float] = []
         eff: list[float] = []
 
-        def record(model: _Model) -> None:
+        def record(model: Model) -> None:
             s = self._p.getJointState(model.uid, j, physicsClientId=self._cid)
             pos.append(s[0])
             eff.append(s[3])  # appliedJointMotorTorque: the servo's capped effort this step

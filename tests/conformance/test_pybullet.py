@@ -15,6 +15,7 @@ from morphdev.config import ConfigError  # noqa: E402
 from morphdev.episode import EpisodeConfig  # noqa: E402
 from morphdev.registry import get_registry  # noqa: E402
 from morphdev.testing.gaits import trot  # noqa: E402
+from morphdev.testing.kinematics import joint_positions  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SHORT = EpisodeConfig(control_steps=8)
@@ -90,6 +91,38 @@ def test_reset_by_restore_equals_a_fresh_load():
     first = sim.simulate_batch(body, t).front_end
     sim._drop()  # forces a reload from the URDF
     assert np.array_equal(sim.simulate_batch(body, t).front_end, first)
+
+
+def test_an_episode_does_not_inherit_the_last_ones_contacts():
+    """A robot standing still ends where the next episode starts; the saved start state
+    holds the start pose's contacts, so the next episode gets the bits of a fresh load
+    (restoreState alone kept the old contact points, ~1e-6 m after a second)."""
+    ep = EpisodeConfig(control_steps=6)
+    body = _body(4, 0.6)
+    stand, lean = np.zeros((1, 6, body.n_controls)), np.full((1, 6, body.n_controls), 0.05)
+    fresh = _sim(ep).simulate_batch(body, stand).front_end
+    sim = _sim(ep)
+    sim.simulate_batch(body, lean)
+    assert np.array_equal(sim.simulate_batch(body, stand).front_end, fresh)
+    assert np.array_equal(sim.simulate_batch(body, stand).front_end, fresh)
+
+
+def test_limits_set_in_place_stop_the_joints_as_loaded_ones_do():
+    """grows=range_of_motion: the model loaded at stage 1 (+-90 deg) is given stage 0's
+    +-22.5 deg limits by changeDynamics; targets far beyond them press on the new stops."""
+    morph = get_registry().build("morphology", "legged", {"legs": 4, "grows": "range_of_motion"})
+    small, large = morph.body(0.0), morph.body(1.0)
+    targets = np.full((1, SHORT.control_steps, small.n_controls), 3.0)
+    sim = _sim()
+    sim.simulate_batch(large, targets)
+    traj = sim.trajectory(small, targets[0])
+    assert sim.compiles == 1
+    fresh = _sim().trajectory(small, targets[0])
+    assert np.array_equal(traj.positions, fresh.positions)
+    q = joint_positions(small, traj)
+    limit = small.controlled[0].upper
+    assert limit == pytest.approx(np.pi / 8)
+    assert max(np.max(np.abs(q[j.name])) for j in small.controlled) == pytest.approx(limit, abs=0.02)
 
 
 def test_trajectory_matches_the_batch_and_starts_at_the_start_pose():
