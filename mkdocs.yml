@@ -20,6 +20,7 @@ validation:
 nav:
   - Home: index.md
   - Getting started: getting-started.md
+  - Watching gaits: watching.md
   - Concepts: concepts.md
   - Configuration: configuration.md
   - Writing plugins: plugins.md

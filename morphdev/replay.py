@@ -3,9 +3,11 @@ or ``python -m morphdev.replay --targets FILE.csv [morph=hexapod] [sim=dart] [st
 
 Rebuilds the run's best controller from ``best.json`` (plain data, no pickle), re-simulates it
 on the run's config (with the given overrides: another engine, another morphology stage),
-prints its fitness beside the stored one, and writes a recording ``replay-<sim>.rrd`` in the
-run directory. The default stage is the one the controller was scored at, so that with the
-run's own engine the fitness equals the stored one.
+prints its fitness beside the stored one, and writes a recording in the run directory named
+after the replay (``replay-<sim>[_stage<x>][_<overrides>].rrd``; ``-2``, ``-3`` ... where
+that name is taken, so no replay overwrites another's). The default stage is the one the
+controller was scored at, so that with the run's own engine the fitness equals the stored
+one; on another engine it differs, because the controller is open loop (below).
 
 With ``--targets`` it runs a given gait instead: a CSV of joint targets (radians), a header
 row naming the control columns (docs/morphology.md lists them in order: ``leg0l_swing``,
@@ -15,6 +17,7 @@ with the given overrides (default stage 1, the grown body), and prints its fitne
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -54,6 +57,28 @@ def compose_config(overrides: list[str]):
         GlobalHydra.instance().clear()
 
 
+# Why the fitness changes with the engine, for the replay's output: the controller's inputs are
+# a sine and a bias (experiment.N_INPUTS), so it plays the same joint targets whatever happens.
+OPEN_LOOP = ("open-loop gaits do not transfer exactly between engines: the controller senses nothing "
+             "(its inputs are a sine and a bias), so {sim} gets the joint targets that {stored} scored, "
+             "and {sim}'s servos and contacts make another gait of them, which walks another distance "
+             "(docs/backends.md, \"Cross-engine gap\", measures it). Compare fitness within one engine.")
+
+
+def recording_path(run_dir: Path, sim: str, stage: float | None, overrides: list[str]) -> Path:
+    """A file of its own for this replay: ``replay-<sim>[_stage<x>][_<overrides>].rrd`` in
+    ``run_dir``, with ``-2``, ``-3`` ... appended while that name is taken."""
+    parts = [sim] + ([f"stage{stage:g}"] if stage is not None else [])
+    # the overrides as a readable file name: sim.servo=pd -> sim.servo-pd (sim= is already first)
+    parts += [re.sub(r"[^A-Za-z0-9._-]+", "-", o) for o in overrides if not o.startswith("sim=")]
+    stem = "replay-" + "_".join(parts)[:80]
+    path, k = run_dir / f"{stem}.rrd", 1
+    while path.exists():
+        k += 1
+        path = run_dir / f"{stem}-{k}.rrd"
+    return path
+
+
 def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True) -> dict:
     """Re-simulate the best controller of ``run_dir``; return fitness, stored fitness, stage, file."""
     from .evaluator import SimulatorSpec
@@ -72,6 +97,7 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
         fail(str(err))
     registry = get_registry()
     morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
+    path = recording_path(run_dir, p.names["sim"], stage, overrides) if record else None
     stage = float(best["stage"] if stage is None else stage)
     body = morphology.body(stage)
     learner = registry.entry("learner", best["learner"]).factory(
@@ -81,17 +107,31 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     evaluator = registry.build("evaluator", "serial", {}, prefix="evaluator", spec=spec)
     try:
         result = evaluator.evaluate(body, controller)
-        path = None
-        if record and result.targets is not None:
-            rec_cfg = registry.config("recorder", "rerun", {"file": f"replay-{p.names['sim']}.rrd"}, "record")
+        if path is not None and result.targets is not None:
+            rec_cfg = registry.config("recorder", "rerun", {"file": path.name}, "record")
             recorder = registry.entry("recorder", "rerun").factory(rec_cfg, run_dir=run_dir, names=p.names)
             recorder.episode(0, body, evaluator.local_simulator().trajectory(body, result.targets[0]))
             recorder.close()
-            path = recorder.path
+        else:
+            path = None
     finally:
         evaluator.close()
     return {"fitness": float(result.fitness[0]), "stored": float(best["fitness"]), "stage": stage,
-            "sim": p.names["sim"], "unstable": bool(result.unstable[0]), "recording": str(path) if path else None}
+            "stored_stage": float(best["stage"]), "sim": p.names["sim"], "stored_sim": best.get("sim"),
+            "unstable": bool(result.unstable[0]), "recording": str(path) if path else None}
+
+
+def explain(out: dict) -> list[str]:
+    """Notes on why a replay's fitness differs from the stored one (none when it is equal)."""
+    if out["fitness"] == out["stored"]:
+        return []
+    notes = []
+    if out["stored_sim"] and out["sim"] != out["stored_sim"]:
+        notes.append("note: " + OPEN_LOOP.format(sim=out["sim"], stored=out["stored_sim"]))
+    if out["stage"] != out["stored_stage"]:
+        notes.append(f"note: the controller was scored at stage {out['stored_stage']:.3f}; at stage "
+                     f"{out['stage']:.3f} it drives another body")
+    return notes
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -101,7 +141,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--targets", type=Path, metavar="FILE.csv",
                         help="run this joint-target sequence (header row of control names, a row per control step)")
     parser.add_argument("--no-record", action="store_true", help="do not write a recording")
+    parser.add_argument("--video", type=Path, metavar="FILE",
+                        help="also draw the replayed episode into FILE (.gif, .png filmstrip, .mp4 with ffmpeg), "
+                             "as python -m morphdev.render does")
     args = parser.parse_args(argv)
+    if args.video is not None and (args.no_record or args.targets is not None):
+        parser.error("--video draws the replay's recording: not with --no-record or --targets")
     rest = list(args.args)
     if args.targets is None:
         if not rest:
@@ -120,10 +165,20 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     out = replay(run_dir, overrides, stage, record=not args.no_record)
     same = "equal to" if out["fitness"] == out["stored"] else f"differs by {out['fitness'] - out['stored']:+.3g} from"
+    where = f" on {out['stored_sim']}" if out["stored_sim"] and out["stored_sim"] != out["sim"] else ""
     print(f"replay on {out['sim']} at stage {out['stage']:.3f}: fitness {out['fitness']:+.6f} "
-          f"({same} the stored {out['stored']:+.6f}){' UNSTABLE' if out['unstable'] else ''}")
+          f"({same} the stored {out['stored']:+.6f}{where}){' UNSTABLE' if out['unstable'] else ''}")
+    for note in explain(out):
+        print(note)
     if out["recording"]:
-        print(f"recording: {out['recording']}")
+        print(f"recording: {out['recording']} (watch it: rerun {out['recording']}; "
+              f"or without a display: python -m morphdev.render {out['recording']})")
+        if args.video is not None:
+            from .render import main as render_main
+
+            render_main([out["recording"], "--out", str(args.video)])
+    elif args.video is not None:
+        fail("the replay recorded nothing (its evaluator returned no joint targets): nothing to draw")
     return 0
 
 

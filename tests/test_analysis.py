@@ -27,7 +27,7 @@ SEEDS = range(6)
 def final_best(morph: str, until: int, seed: int) -> float:
     """Known finals: G=2 clearly better than the reference for the quadruped, G=4 overlapping it."""
     base = {"quadruped": 1.0, "hexapod": 0.5}[morph]
-    shift = {0: 0.0, 2: 0.3, 4: 0.02}[until]
+    shift = {0: 0.0, 2: 0.3, 4: 0.02}.get(until, 0.0)
     return round(base + shift + 0.05 * ((seed * 7 + until) % 6), 6)
 
 
@@ -164,7 +164,10 @@ def test_claims_table_is_generated(analyzed):
     # quadruped (base 1.0) beats hexapod (base 0.5) in every pair
     order = claims["absolute final fitness: quadruped > hexapod > octopod"]
     assert order["verdict"] == "holds"
+    # 5-6 runs per group can reach p < 0.05, so the design decides: G=2 is significantly better
+    assert claims["quadruped: other G worse or not significant"]["verdict"] == "fails"
     assert {c["verdict"] for c in claims.values()} <= {"holds", "fails", "not significant", "no data"}
+    assert "- power:" not in (out / "report.md").read_text()
 
 
 def test_report_regenerates_from_runs_csv(analyzed, tmp_path):
@@ -400,3 +403,105 @@ def test_an_old_runs_csv_without_variant_columns_loads(analyzed, tmp_path):
     old.write_text(text)
     runs = read_runs_csv(old)
     assert len(runs) == 36 and all(r.variant == {} and r.setup.fixed_keys() == [] for r in runs)
+
+
+# --- what the design can decide, and the figures' marks ------------------------------------
+
+
+@pytest.mark.parametrize("n1, n2", [(1, 1), (2, 2), (3, 3), (2, 5), (4, 4), (8, 8)])
+def test_smallest_p_is_two_over_the_number_of_orderings(n1, n2):
+    """Without ties scipy's test is exact here: the most extreme ordering has probability 1 / C(n1 + n2, n1)
+    on either side."""
+    from math import comb
+
+    from morphdev_plugins.analysis.stats import smallest_p
+
+    assert smallest_p(n1, n2) == pytest.approx(min(1.0, 2 / comb(n1 + n2, n1)), rel=1e-9)
+
+
+def test_two_seeds_three_generations_cannot_tell(tmp_path):
+    """The newcomer's design through the CLI: no claim of it reads holds or not significant."""
+    sweep = real_sweep(tmp_path / "sweep", "growth.until=0,1,60", "seed=range(2)")
+    done = analyze_cli(sweep, "--out", tmp_path / "out", "--set", "formats=[png]", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    claims = {c["claim"]: c["verdict"] for c in read_csv(tmp_path / "out" / "claims.csv")}
+    n = "the design cannot reach p < 0.05 (n = 2 per group)"
+    assert claims["quadruped: growth until G = 60 beats the reference"] == \
+        f"cannot tell: growth until G = 60 does not end within the 3 generations; {n}"
+    assert claims["quadruped: other G worse or not significant"] == f"cannot tell: {n}"
+    assert claims["quadruped: growth until G = 80 beats the reference"] == "no data"
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "- power: with these runs per group a two-sided Mann-Whitney U test cannot reach p < 0.05" in report
+    assert "n = 2 vs 2: p >= 0.333" in report
+    assert f"| quadruped: other G worse or not significant | p > 0.05 | G=1: p = " in report
+
+
+def test_three_seeds_per_variant_cannot_tell(two_learners, tmp_path):
+    analyze(two_learners, tmp_path, formats=["png"])
+    claims = {(c["variant"], c["claim"]): c["verdict"] for c in read_csv(tmp_path / "claims.csv")}
+    for variant in ("learner=multineat", "learner=neat"):
+        assert claims[(variant, "quadruped: other G worse or not significant")] == \
+            "cannot tell: the design cannot reach p < 0.05 (n = 3 per group)"
+
+
+def test_growth_past_the_last_generation_cannot_tell_with_enough_seeds(tmp_path):
+    for until in (0, 2, 60):
+        for seed in SEEDS:
+            write_job(tmp_path / f"{until}-{seed}", "quadruped", until, seed, GENERATIONS)
+    analyze(tmp_path, tmp_path / "out", formats=["png"])
+    claims = {c["claim"]: c for c in read_csv(tmp_path / "out" / "claims.csv")}
+    beats = claims["quadruped: growth until G = 60 beats the reference"]
+    assert beats["verdict"] == f"cannot tell: growth until G = 60 does not end within the {GENERATIONS} generations"
+    assert beats["this data"].startswith("p = ")  # the test is still reported
+    # G=2 ends in time and is significantly better: the other-G claim is decided
+    assert claims["quadruped: other G worse or not significant"]["verdict"] == "fails"
+    assert "- power:" not in (tmp_path / "out" / "report.md").read_text()
+
+
+def _short_study(tmp_path: Path, untils=(0, 2, 4), generations: int = 3):
+    from morphdev_plugins.analysis import tables
+    from morphdev_plugins.analysis.runs import find_runs
+
+    for until in untils:
+        for seed in range(3):
+            write_job(tmp_path / f"{until}-{seed}", "quadruped", until, seed, generations,
+                      config={"generations": generations})
+    cells = tables.by_cell(find_runs(tmp_path), 0)
+    return {"": tables.family(cells, "quadruped", "")}
+
+
+def test_fig2_has_whole_generation_ticks_and_marks_where_growth_ends(tmp_path):
+    from matplotlib.colors import to_rgba
+
+    from morphdev_plugins.analysis.figures import fig2_figure
+
+    fig = fig2_figure("quadruped", _short_study(tmp_path), "best", 0)
+    ax = fig.axes[0]
+    fig.canvas.draw()
+    lo, hi = ax.get_xlim()
+    ticks = [t for t in ax.get_xticks() if lo <= t <= hi]
+    assert len(ticks) >= 2 and all(float(t).is_integer() for t in ticks), ticks
+    curves = {line.get_label(): line for line in ax.get_lines() if not line.get_label().startswith("_")}
+    marks = [line for line in ax.get_lines() if line.get_linestyle() == "--" and line.get_label().startswith("_")]
+    # G=2 ends at generation 2 (the last of 3): one marker there, in G=2's colour; G=4 never ends
+    assert [list(m.get_xdata()) for m in marks] == [[2, 2]]
+    assert to_rgba(marks[0].get_color()) == to_rgba(curves["G=2 (n=3)"].get_color())
+    assert "G=4 (n=3, grows past gen 2)" in curves
+    assert "growth ends (G)" in [t.get_text() for t in ax.get_legend().get_texts()]
+
+
+def test_fig4_legend_covers_no_box():
+    from morphdev_plugins.analysis.figures import fig4_figure
+
+    rng = np.random.default_rng(0)
+    # boxes reaching the top and bottom of every panel: no corner inside the axes is free
+    end = {(m, "", u): (rng.uniform(0.0, 1.0, 12), rng.uniform(0.0, 100.0, 12))
+           for m in ("quadruped", "hexapod", "octopod") for u in (20, 60, 100)}
+    fig = fig4_figure(end, [""])
+    fig.canvas.draw()
+    legend = fig.legends[0].get_window_extent()
+    boxes = [p.get_window_extent() for ax in fig.axes for p in ax.patches]
+    assert len(boxes) == 2 * 9
+    assert not any(legend.overlaps(b) for b in boxes)
+    assert not any(legend.overlaps(ax.get_window_extent()) for ax in fig.axes)
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == ["quadruped", "hexapod", "octopod"]

@@ -85,12 +85,16 @@ class PaperAnalyzer(Analyzer):
             notes.append("no growth run reaches the end of its development: no Fig. 4")
         written += fig_files
 
+        # the fewest generations of a cell's complete runs: whether its growth ends within them
+        generations = {k: min(len(r.rows) for r in rs if r.complete) for k, rs in cells.items()
+                       if any(r.complete for r in rs)}
         claims = []
         for label in labels:
             # every claim within one variant: its own references, its own morphologies
             mine = Claims([r for r in stats if r["variant"] == label],
                           {(m, u): x for (m, v, u), x in finals.items() if v == label},
-                          [r for r in end_rows if r["variant"] == label], ref, cfg.alpha, cfg.similar_pct).rows()
+                          [r for r in end_rows if r["variant"] == label], ref, cfg.alpha, cfg.similar_pct,
+                          {(m, u): g for (m, v, u), g in generations.items() if v == label}).rows()
             claims += [{"variant": label, **c} for c in mine]
         claim_fields = ["variant"] + CLAIM_FIELDS if keys else CLAIM_FIELDS
         written.append(tables.write_csv(claims, claim_fields, out_dir / "claims.csv"))

@@ -2,8 +2,11 @@
 
 Every verdict is one of: ``holds`` (significant in the paper's direction, or the described
 pattern is there), ``fails`` (significant against it, or the pattern is not there),
-``not significant`` (the direction may match, p >= alpha), ``no data`` (the design lacks the
-morphology or setting). Directional tests are two-sided Mann-Whitney U; the direction is A12.
+``not significant`` (the direction may match, p >= alpha), ``cannot tell: <why>`` (the
+design could not have decided it whatever the runs did: too few runs per group for the test
+to reach p < alpha, a growth setting that does not end within the run's generations, a
+single growth setting to rank), ``no data`` (the design lacks the morphology or setting).
+Directional tests are two-sided Mann-Whitney U; the direction is A12.
 """
 from __future__ import annotations
 
@@ -11,9 +14,10 @@ import math
 
 import numpy as np
 
-from .stats import compare, spearman
+from .stats import compare, smallest_p, spearman
 
 CLAIM_FIELDS = ["claim", "paper", "this data", "verdict"]
+CANNOT = "cannot tell"
 
 
 def _fmt(x: float) -> str:
@@ -29,24 +33,47 @@ def directional(p: float, a12: float, alpha: float) -> str:
     return "not significant"
 
 
+def unreachable(n1: int, n2: int, alpha: float) -> str | None:
+    """Why a test of ``n1`` against ``n2`` runs can never give p < alpha; None if it can."""
+    p = smallest_p(n1, n2)
+    if p != p or p < alpha:
+        return None
+    sizes = f"n = {n1} per group" if n1 == n2 else f"n = {n1} and {n2}"
+    return f"the design cannot reach p < {alpha:g} ({sizes})"
+
+
+def cannot_tell(reasons) -> str:
+    """``cannot tell: <reason>; <reason>`` (each reason once, in order)."""
+    return f"{CANNOT}: " + "; ".join(dict.fromkeys(reasons))
+
+
 def _combine(verdicts: list[str]) -> str:
+    """One verdict for a claim made of parts: any part missing or failing decides it; a part the
+    design cannot decide makes the claim undecidable before a merely non-significant one."""
     if not verdicts or "no data" in verdicts:
         return "no data"
-    for v in ("fails", "not significant"):
-        if v in verdicts:
-            return v
-    return "holds"
+    if "fails" in verdicts:
+        return "fails"
+    undecided = [v.split(": ", 1)[1] for v in verdicts if v.startswith(CANNOT)]
+    if undecided:
+        return cannot_tell(undecided)
+    return "not significant" if "not significant" in verdicts else "holds"
 
 
 class Claims:
-    """Builds the claims table from the stats rows, the end-of-development rows and the finals."""
+    """Builds the claims table from the stats rows, the end-of-development rows and the finals.
+
+    ``generations`` maps (morph, until) to the fewest generations of the setting's complete
+    runs: a setting whose growth does not end within them cannot answer a claim about it.
+    """
 
     def __init__(self, stats: list[dict], finals: dict, end_rows: list[dict], reference: int, alpha: float,
-                 similar_pct: float):
+                 similar_pct: float, generations: dict | None = None):
         self.stats = {(r["morph"], r["until"]): r for r in stats}
         self.finals = finals  # (morph, until) -> np.array of final values (complete runs)
         self.end = end_rows
         self.reference, self.alpha, self.similar_pct = reference, alpha, similar_pct
+        self.generations = generations or {}
 
     def rows(self) -> list[dict]:
         return [
@@ -69,6 +96,19 @@ class Claims:
     def _growth(self, morph: str) -> list[int]:
         return sorted(u for m, u in self.stats if m == morph and u != self.reference)
 
+    def _unfinished(self, morph: str, until: int) -> str | None:
+        """Why setting ``until`` says nothing about growth that ends at G: it does not end in time."""
+        gens = self.generations.get((morph, until))
+        if gens is not None and until != self.reference and gens <= until:
+            return f"growth until G = {until} does not end within the {gens} generations"
+        return None
+
+    def _undecidable(self, morph: str, until: int) -> str | None:
+        """Why the test of ``until`` against the reference cannot decide anything, or None."""
+        n = self._row(morph, until)["n"], self._row(morph, self.reference)["n"]
+        reasons = [why for why in (self._unfinished(morph, until), unreachable(*n, self.alpha)) if why]
+        return "; ".join(reasons) or None
+
     def _beats(self, morph: str, until: int, paper: str) -> dict:
         claim = f"{morph}: growth until G = {until} beats the reference"
         row = self._row(morph, until)
@@ -76,21 +116,29 @@ class Claims:
             return {"claim": claim, "paper": paper, "this data": "not in this design", "verdict": "no data"}
         found = (f"p = {_fmt(row['p'])} (Holm {_fmt(row['p_holm'])}), A12 = {_fmt(row['a12'])}, "
                  f"median {_fmt(row['median'])} vs {_fmt(self._row(morph, self.reference)['median'])}")
-        return {"claim": claim, "paper": paper, "this data": found,
-                "verdict": directional(row["p"], row["a12"], self.alpha)}
+        verdict = directional(row["p"], row["a12"], self.alpha)
+        why = self._undecidable(morph, until)
+        if verdict != "no data" and why:
+            verdict = cannot_tell([why])
+        return {"claim": claim, "paper": paper, "this data": found, "verdict": verdict}
 
     def _others_not_better(self, morph: str, claimed: set[int]) -> dict:
         claim = f"{morph}: other G worse or not significant"
         others = [u for u in self._growth(morph) if u not in claimed]
         if not others or self._row(morph, self.reference) is None:
             return {"claim": claim, "paper": "p > 0.05", "this data": "not in this design", "verdict": "no data"}
-        parts, better = [], []
+        parts, better, undecided = [], [], []
         for u in others:
             r = self._row(morph, u)
             parts.append(f"G={u}: p = {_fmt(r['p'])}, A12 = {_fmt(r['a12'])}")
-            if directional(r["p"], r["a12"], self.alpha) == "holds":
+            if self._unfinished(morph, u):
+                undecided.append(self._unfinished(morph, u))
+            elif directional(r["p"], r["a12"], self.alpha) == "holds":
                 better.append(u)
-        verdict = "fails" if better else "holds"
+            elif self._undecidable(morph, u):
+                undecided.append(self._undecidable(morph, u))
+        # one significantly better G refutes it; "holds" needs every G to have been able to be better
+        verdict = "fails" if better else (cannot_tell(undecided) if undecided else "holds")
         return {"claim": claim, "paper": "p > 0.05", "this data": "; ".join(parts), "verdict": verdict}
 
     def _best_setting(self, morph: str, until: int, text: str) -> dict:
@@ -100,8 +148,11 @@ class Claims:
             return {"claim": claim, "paper": f"G = {until}", "this data": "not in this design", "verdict": "no data"}
         best = max(growth, key=lambda u: self._row(morph, u)["median"])
         found = f"highest median at G = {best} ({_fmt(self._row(morph, best)['median'])}) among G = {growth}"
-        return {"claim": claim, "paper": f"G = {until}", "this data": found,
-                "verdict": "holds" if best == until else "fails"}
+        undecided = [why for u in growth if (why := self._unfinished(morph, u))]
+        if len(growth) == 1:
+            undecided.append(f"G = {until} is the only growth setting")
+        verdict = cannot_tell(undecided) if undecided else ("holds" if best == until else "fails")
+        return {"claim": claim, "paper": f"G = {until}", "this data": found, "verdict": verdict}
 
     def _not_differs(self, morph: str, settings: list[int] | None, claim: str, paper: str) -> dict:
         settings = self._growth(morph) if settings is None else [u for u in settings if self._row(morph, u)]
@@ -110,9 +161,11 @@ class Claims:
         ps = {u: self._row(morph, u)["p"] for u in settings}
         found = "; ".join(f"G={u}: p = {_fmt(p)}" for u, p in ps.items())
         if any(p != p for p in ps.values()):
-            verdict = "no data"
-        else:
-            verdict = "fails" if any(p < self.alpha for p in ps.values()) else "holds"
+            return {"claim": claim, "paper": paper, "this data": found, "verdict": "no data"}
+        differs = [u for u, p in ps.items() if p < self.alpha and not self._unfinished(morph, u)]
+        # "no G differs" holds only where each G could have differed
+        undecided = [why for u in settings if (why := self._undecidable(morph, u))]
+        verdict = "fails" if differs else (cannot_tell(undecided) if undecided else "holds")
         return {"claim": claim, "paper": paper, "this data": found, "verdict": verdict}
 
     def _absolute_order(self, order: list[str]) -> dict:
@@ -128,7 +181,9 @@ class Claims:
             c = compare(pooled[a], pooled[b])
             parts.append(f"{a} vs {b} (all settings pooled): medians {_fmt(np.median(pooled[a]))} vs "
                          f"{_fmt(np.median(pooled[b]))}, p = {_fmt(c.p)}, A12 = {_fmt(c.a12)}")
-            verdicts.append(directional(c.p, c.a12, self.alpha))
+            verdict = directional(c.p, c.a12, self.alpha)
+            why = unreachable(pooled[a].size, pooled[b].size, self.alpha)
+            verdicts.append(cannot_tell([why]) if why and verdict == "not significant" else verdict)
         return {"claim": claim, "paper": "Fig. 3, Fig. 4 left", "this data": "; ".join(parts),
                 "verdict": _combine(verdicts)}
 
@@ -165,7 +220,10 @@ class Claims:
             rise[morph] = iqr[-1] - iqr[0]
             test = f"Spearman rho {_fmt(rho)}, p {_fmt(p)}" if rho == rho else f"{len(gs)} settings: no rank test"
             parts.append(f"{morph}: IQR " + ", ".join(f"G={g} {v:.3g}" for g, v in zip(gs, iqr)) + f" ({test})")
-            if rho != rho:
+            single = [g for g in gs if len(cells[g]) < 2]
+            if single:  # one run has no spread: its IQR is 0 whatever the run did
+                verdicts.append(cannot_tell([f"{morph}: one run at G = {', '.join(map(str, single))}, no spread"]))
+            elif rho != rho:
                 verdicts.append("holds" if rise[morph] > 0 else "fails")
             elif rho <= 0:
                 verdicts.append("fails")

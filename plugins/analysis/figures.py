@@ -9,6 +9,8 @@ import matplotlib
 matplotlib.use("Agg")  # files only; a cluster node has no display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from .runs import Run  # noqa: E402
 from .tables import morph_order, setting_label  # noqa: E402
@@ -50,15 +52,23 @@ def _colors(settings, reference: int) -> dict:
 
 def fig2(morph: str, families: dict[str, dict[int, list[Run]]], column: str, reference: int, out: Path,
          formats, dpi) -> list[Path]:
+    """Fig. 2 as files (see :func:`fig2_figure`)."""
+    return _save(fig2_figure(morph, families, column, reference), out, f"fig2_{morph}", formats, dpi)
+
+
+def fig2_figure(morph: str, families: dict[str, dict[int, list[Run]]], column: str, reference: int):
     """Median over runs of the best fitness per generation, 25-75 % band, one line per setting.
 
     ``families`` maps a variant label to {until: runs}; one panel per variant, side by side
-    on a shared y axis (a study without variant keys: one panel, titled as the paper's).
+    on a shared y axis (a study without variant keys: one panel, titled as the paper's). A
+    dashed line in a setting's colour marks the generation G where its growth ends (when
+    that is within the runs' generations); generations are whole numbers on the x axis.
     """
     title = f"{morph}: best fitness per generation (median, 25-75 % band)"
     fig, axes = _panels(len(families), 7, 4.2, sharey=True)
     colors = _colors({u for cells in families.values() for u in cells}, reference)
     for ax, (label, cells) in zip(axes, families.items()):
+        marked = False
         for until in sorted(cells):
             runs = [r for r in cells[until] if r.complete]
             if not runs:
@@ -67,15 +77,23 @@ def fig2(morph: str, families: dict[str, dict[int, list[Run]]], column: str, ref
             curves = np.array([r.column(column)[:length] for r in runs])
             q25, median, q75 = np.percentile(curves, [25, 50, 75], axis=0)
             gens = np.arange(length)
-            ax.plot(gens, median, lw=1.6, label=f"{setting_label(until, reference)} (n={len(runs)})",
+            ended = "" if until == reference or until < length else f", grows past gen {length - 1}"
+            ax.plot(gens, median, lw=1.6, label=f"{setting_label(until, reference)} (n={len(runs)}{ended})",
                     color=colors[until])
             ax.fill_between(gens, q25, q75, color=colors[until], alpha=0.18, lw=0)
+            if until != reference and until < length:
+                ax.axvline(until, color=colors[until], ls="--", lw=1.0, alpha=0.8)
+                marked = True
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # generations are whole numbers
         ax.set(title=label or title, xlabel="generation", ylabel=f"{column} fitness (m)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        handles, _ = ax.get_legend_handles_labels()
+        if marked:
+            handles.append(Line2D([], [], color="grey", ls="--", lw=1.0, label="growth ends (G)"))
+        ax.legend(handles=handles, fontsize=8)
     if len(families) > 1 or next(iter(families), ""):
         fig.suptitle(title)
-    return _save(fig, out, f"fig2_{morph}", formats, dpi)
+    return fig
 
 
 def fig3(morph: str, stats: list[dict], families: dict[str, dict[int, np.ndarray]], reference: int, alpha: float,
@@ -107,19 +125,27 @@ def fig3(morph: str, stats: list[dict], families: dict[str, dict[int, np.ndarray
 
 
 def fig4(end: dict, variants: list[str], out: Path, formats, dpi) -> list[Path]:
+    """Fig. 4 as files (see :func:`fig4_figure`)."""
+    return _save(fig4_figure(end, variants), out, "fig4", formats, dpi)
+
+
+def fig4_figure(end: dict, variants: list[str]):
     """Fitness at the end of development, absolute (left) and as % of the run's final best (right).
 
     ``end`` maps (morph, variant, until) to (absolute array, relative array); one box per
     morphology beside each other for every growth setting, one row of panels per variant.
+    The morphologies' legend sits below the panels, where it cannot cover a box.
     """
     morphs = morph_order(m for m, _, _ in end)
     variants = [v for v in variants if any(k[1] == v for k in end)]
     settings = sorted({u for _, _, u in end})
     width = 0.8 / max(len(morphs), 1)
-    # with rows of variants the constrained layout keeps each row's titles clear of the labels above
-    fig, grid = plt.subplots(len(variants), 2, figsize=(max(8, 1.6 * len(settings) + 4), 4.2 * len(variants)),
-                             squeeze=False, sharey="col", layout="constrained" if len(variants) > 1 else None)
+    # the constrained layout keeps each row's titles clear of the labels above and makes room
+    # for the legend outside the axes
+    fig, grid = plt.subplots(len(variants), 2, figsize=(max(8, 1.6 * len(settings) + 4), 4.2 * len(variants) + 0.4),
+                             squeeze=False, sharey="col", layout="constrained")
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    handles = {}
     for axes, variant in zip(grid, variants):
         for panel, (ax, label) in enumerate(zip(axes, ["best fitness at end of development (m)",
                                                        "% of the run's final best"])):
@@ -134,12 +160,12 @@ def fig4(end: dict, variants: list[str], out: Path, formats, dpi) -> list[Path]:
                                  patch_artist=True, manage_ticks=False, flierprops={"marker": "o", "markersize": 3})
                 for patch in box["boxes"]:
                     patch.set(facecolor=colors[k % len(colors)], alpha=0.55)
-                ax.plot([], [], "s", color=colors[k % len(colors)], label=morph)
+                handles[morph] = Line2D([], [], marker="s", ls="", color=colors[k % len(colors)], label=morph)
             ax.set_xticks(range(len(settings)), [f"G={s}" for s in settings])
             ax.set(ylabel=label, xlabel="growth until generation G")
             if variant:
                 ax.set_title(variant, fontsize=10)
             ax.grid(alpha=0.3, axis="y")
-        axes[0].legend(fontsize=8)
     fig.suptitle("Fitness at the generation where development ends")
-    return _save(fig, out, "fig4", formats, dpi)
+    fig.legend(handles=list(handles.values()), loc="outside lower center", ncols=max(len(handles), 1), fontsize=8)
+    return fig

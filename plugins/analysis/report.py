@@ -4,6 +4,7 @@ from __future__ import annotations
 import math
 
 from .runs import Run
+from .stats import smallest_p
 
 
 def _num(x, digits: int = 4) -> str:
@@ -26,6 +27,18 @@ def _verdict_cell(r: dict) -> str:
         return _num(r["median"])
     star = "*" if r["significant"] is True else ""
     return f"{_num(r['median'])} (p {_num(r['p'], 3)}{star}, A12 {_num(r['a12'], 3)})"
+
+
+def power_note(stats: list[dict], alpha: float) -> list[str]:
+    """A design line when some test cannot reach p < alpha whatever its runs do (too few of them)."""
+    refs = {(r["morph"], r["variant"]): r["n"] for r in stats if r["setting"] == "reference"}
+    sizes = sorted({(r["n"], refs.get((r["morph"], r["variant"]), 0)) for r in stats if r["setting"] != "reference"})
+    weak = [(a, b, smallest_p(a, b)) for a, b in sizes if smallest_p(a, b) >= alpha]
+    if not weak:
+        return []
+    cases = ", ".join(f"n = {a} vs {b}: p >= {p:.3g}" for a, b, p in weak)
+    return [f"- power: with these runs per group a two-sided Mann-Whitney U test cannot reach p < {alpha:g} "
+            f"whatever the runs do ({cases}); the claims it decides read \"cannot tell\""]
 
 
 def side_by_side(stats: list[dict], claims: list[dict], variants: list[str], alpha: float) -> list[str]:
@@ -76,6 +89,7 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
         f"- seeds: {len(seeds)} ({seeds[0]}..{seeds[-1]})" if seeds else "- seeds: none",
         f"- generations: {', '.join(map(str, gens))}",
         f"- runs: {len(runs)} in the design, {len(complete)} complete, {len(left_out)} left out of the statistics",
+        *power_note(stats, config.alpha),
     ]
     if many:
         lines.append(f"- variants (by {', '.join(keys)}), each with its own reference and Holm family:")
@@ -116,7 +130,9 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
                       "yes" if r["significant"] is True else ("" if r["significant"] == "" else "no")]
                      for r in stats])
     lines += ["", "## Claims of the paper on this data", "",
-              "Verdicts: holds / fails / not significant / no data (see `claims.csv`; generated from the CSVs)"
+              "Verdicts: holds / fails / not significant / cannot tell (why: the design could not have decided "
+              "it, e.g. too few runs for p < alpha or growth that ends after the last generation) / no data "
+              "(see `claims.csv`; generated from the CSVs)"
               + ("; each claim within one variant." if many else "."), ""]
     lines += _table([*variant, "claim", "paper", "this data", "verdict"],
                     [[*([c["variant"]] if many else []), c["claim"], c["paper"], c["this data"],

@@ -39,6 +39,19 @@ def compare(sample, reference) -> Comparison:
     return Comparison(float(result.statistic), float(result.pvalue), float(result.statistic) / (x.size * y.size))
 
 
+def smallest_p(n1: int, n2: int) -> float:
+    """The smallest p-value :func:`compare` can give for samples of ``n1`` and ``n2`` runs.
+
+    It is the p of two samples that do not overlap at all, from the same scipy call as the
+    real test (its exact distribution for small samples): with n = 2 per group it is 1/3,
+    with 3 per group 0.1, so no result of such a design can be significant at 0.05. NaN
+    without runs in either group.
+    """
+    if n1 < 1 or n2 < 1:
+        return np.nan
+    return float(stats.mannwhitneyu(np.arange(n1) + n2, np.arange(n2), alternative="two-sided").pvalue)
+
+
 def holm(pvalues) -> np.ndarray:
     """Holm-Bonferroni adjusted p-values (NaN entries are left out and stay NaN).
 
