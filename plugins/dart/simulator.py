@@ -66,6 +66,7 @@ class DartSimulator(Simulator):
         super().__init__(config or DartConfig(), episode or EpisodeConfig())
         self._cache: dict[tuple, object] = {}
         self.compiles = 0  # worlds built by this simulator (growth reuses them)
+        self._last: tuple = (None, None)  # (body, world) of the last lookup
         self._extra: list[DartSimulator] = []  # one more simulator per extra thread
         self._pool = None
         self._pool_size = 0
@@ -79,6 +80,8 @@ class DartSimulator(Simulator):
         """
         from .builder import SETTABLE, compile_body, pose
 
+        if body is self._last[0]:  # the body of the last call: its key need not be hashed again
+            return self._last[1]
         key = body.structure_key(*SETTABLE)
         cb = self._cache.get(key)
         if cb is None:
@@ -88,6 +91,7 @@ class DartSimulator(Simulator):
             self.compiles += 1
         elif cb.posed != body.key():
             pose(cb, body)
+        self._last = (body, cb)
         return cb
 
     def _reset(self, cb) -> None:
@@ -320,6 +324,7 @@ class DartSimulator(Simulator):
             lane.close()
         self._extra.clear()
         self._cache.clear()
+        self._last = (None, None)
 
     @staticmethod
     def engine_version() -> str:

@@ -24,6 +24,10 @@ Servos (``config.servo``):
   on impacts, so they get a far stiffer c (``vrep_growth_stiffness``).
 - ``pd``: a position servo kp e - kv qdot capped at ``max_effort`` (morphdev's earlier servo).
 
+One compiled model serves every body of the same structure: :func:`~.model.pose` writes a
+body's start height, joint and target ranges, caps and V-REP gains into it (the fields a
+compile of that body gives), so a growing robot is compiled once.
+
 Actuator order: the controlled joints first, in ``body.controlled`` order (so ``ctrl[:A]``
 are the learner's targets), then the growth joints (held at ``body.extension``), then (V-REP
 servo only) one damping actuator per joint, whose ctrl is unused.

@@ -69,6 +69,7 @@ class MujocoSimulator(Simulator):
         self._cache: OrderedDict[tuple, tuple[Compiled, list[mujoco.MjData]]] = OrderedDict()
         self._pools: dict[int, mujoco.rollout.Rollout] = {}
         self.compiles = 0  # models compiled by this simulator (growth reuses them)
+        self._last: tuple = (None, None)  # (body, cache entry) of the last lookup
 
     # -- models and data ------------------------------------------------------------------
 
@@ -77,6 +78,8 @@ class MujocoSimulator(Simulator):
         return self._entry(body)[0]
 
     def _entry(self, body: Body) -> tuple[Compiled, list[mujoco.MjData]]:
+        if body is self._last[0]:  # the body of the last call: its key need not be hashed again
+            return self._last[1]
         # Bodies that differ only in start state, joint ranges or caps (every growth the
         # legged family has) share one model; pose() writes their differences into it.
         key = body.structure_key(*SETTABLE)
@@ -90,6 +93,7 @@ class MujocoSimulator(Simulator):
         elif entry[0].posed != body.key():
             pose(entry[0], body, self.config)
         self._cache.move_to_end(key)
+        self._last = (body, entry)
         return entry
 
     def _datas(self, body: Body, n: int) -> tuple[Compiled, list[mujoco.MjData]]:
@@ -310,6 +314,7 @@ class MujocoSimulator(Simulator):
             pool.close()
         self._pools.clear()
         self._cache.clear()
+        self._last = (None, None)
 
     @staticmethod
     def engine_version() -> str:

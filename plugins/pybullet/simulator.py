@@ -75,12 +75,16 @@ class PybulletSimulator(Simulator):
         self._vrep = c.servo == "vrep"
         self._model: Model | None = None  # one body at a time: others would collide with it
         self.compiles = 0  # URDF loads by this simulator (growth reuses the loaded model)
+        self._model_body: Body | None = None  # the body the model was last given
 
     # -- model cache -------------------------------------------------------------------
     def _load(self, body: Body) -> Model:
         """The loaded model of ``body``: the one loaded if it has ``body``'s structure (given
         ``body``'s start state, limits and caps), else a new load."""
         m = self._model
+        if m is not None and body is self._model_body:  # an episode after the last: no key to hash
+            return m
+        self._model_body = body
         if m is not None and m.structure == body.structure_key(*SETTABLE):
             if m.posed != body.key():
                 pose(self._p, self._cid, m, body)
