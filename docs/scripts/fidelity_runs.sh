@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The four fidelity runs of docs/study.md ("Which difference reverses the result"), one
+# after another, 2 one-core jobs at a time. Run it from a checkout of the commit the
+# committed results name (so that code changed meanwhile never leaks into half a study),
+# with that checkout's Python:
+#
+#   git worktree add ../fidelity-tree <commit> && cd ../fidelity-tree
+#   python -m venv .venv && .venv/bin/pip install -e '.[all]'
+#   bash docs/scripts/fidelity_runs.sh .venv/bin/python ../fidelity-sweeps a b c d
+#
+# Each sweep writes <sweeps dir>/<name>/; run the same line again to resume (finished jobs
+# are left alone, unfinished ones continue from their checkpoints). Then:
+#
+#   python -m morphdev.analyze <sweeps dir>/paper_quadruped --out docs/results/paper_quadruped
+set -u
+py=${1:?python of the checkout}; out=${2:?folder for the sweeps}; shift 2
+common=(-m +experiment=paper morph=quadruped growth.until=0,60 'seed=range(10)'
+        hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
+run() {
+  local name=$1; shift
+  echo "=== $name start $(date -u +%FT%TZ)"
+  "$py" -m morphdev "${common[@]}" "$@" hydra.sweep.dir="$out/$name" > "$out/$name.log" 2>&1
+  echo "=== $name end $(date -u +%FT%TZ) rc=$?"
+}
+mkdir -p "$out"
+for which in "${@:-a b c d}"; do
+  case $which in
+    a) run paper_quadruped ;;                                   # +experiment=paper
+    b) run paper_quadruped_neat learner=neat ;;                 # neat-python instead of MultiNEAT
+    c) run paper_quadruped_pd sim.servo=pd ;;                   # MuJoCo's PD servo
+    d) run paper_quadruped_compact morph.layout=compact ;;      # the earlier robots
+    *) echo "unknown run $which (a, b, c or d)" >&2; exit 2 ;;
+  esac
+done
