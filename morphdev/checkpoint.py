@@ -7,6 +7,7 @@ episodes (each episode starts from the same reset state), so there is none to sa
 """
 from __future__ import annotations
 
+import csv
 import hashlib
 import json
 import random
@@ -61,31 +62,100 @@ def set_rng_state(state: dict) -> None:
 
 
 def save(run_dir: Path, data: dict) -> None:
+    """Write ``data`` (with the format number) as the run's checkpoint; WriteFailed leaves the old one."""
     # Compact: written every generation, read only by resume; indenting it cost ~5x the time.
     write_json(Path(run_dir) / FILE, {"format": FORMAT, **data}, indent=None)
 
 
 def load(run_dir: Path) -> dict | None:
-    """The checkpoint of ``run_dir``, None if there is none; ConfigError if it is unreadable."""
+    """The checkpoint of ``run_dir``, None if there is none; ConfigError (one line) if it is unreadable."""
     path = Path(run_dir) / FILE
     if not path.exists():
         return None
+    afresh = "move it away to start the run afresh, or choose another hydra.run.dir"
     try:
         data = read_json(path)
     except (OSError, ValueError) as err:
-        raise ConfigError(f"resume: checkpoint {path} is corrupted ({type(err).__name__}: {err}); "
-                          "move it away to start the run afresh") from None
-    required = {"format", "fingerprint", "generation", "learner", "rng", "rows"}
-    if not isinstance(data, dict) or not required <= set(data) or data["format"] != FORMAT:
-        raise ConfigError(f"resume: checkpoint {path} is corrupted or of another format; "
-                          "move it away to start the run afresh")
+        raise ConfigError(f"resume: checkpoint {path} is corrupted ({type(err).__name__}: {err}); {afresh}") from None
+    if not isinstance(data, dict) or "format" not in data:
+        raise ConfigError(f"resume: {path} is corrupted (not a morphdev checkpoint); {afresh}")
+    if data["format"] != FORMAT:
+        from . import __version__
+
+        raise ConfigError(f"resume: checkpoint {path} is of format {data['format']!r}, morphdev {__version__} "
+                          f"reads format {FORMAT}: continue it with the morphdev that wrote it, or {afresh}")
+    missing = sorted({"fingerprint", "generation", "learner", "rng", "rows"} - set(data))
+    if missing:
+        raise ConfigError(f"resume: checkpoint {path} is corrupted (no {', '.join(missing)}); {afresh}")
+    g, rows = data["generation"], data["rows"]
+    if not isinstance(g, int) or not isinstance(rows, list) or len(rows) != g + 1:
+        raise ConfigError(f"resume: checkpoint {path} is corrupted (generation {g!r} with "
+                          f"{len(rows) if isinstance(rows, list) else 'no'} rows); {afresh}")
     return data
 
 
 def check_same_config(data: dict, fp: str, run_dir: Path) -> None:
+    """ConfigError if the checkpoint was written by another config (fingerprint ``fp``)."""
     if data["fingerprint"] != fp:
         raise ConfigError(f"resume: run directory {run_dir} holds a run of another config; "
                           "choose another directory (hydra.run.dir=...) or the same overrides")
+
+
+def inspect(run_dir: Path, fp: str) -> dict | None:
+    """The checkpoint a run in ``run_dir`` with fingerprint ``fp`` resumes from (None: a new run).
+
+    ConfigError (one line naming the file and what to do) for an unreadable checkpoint, one
+    of another config, or a history.csv, best.json or summary.json that is not what a run writes: resume
+    refuses before anything is written, so nothing of the directory is overwritten.
+    """
+    data = load(run_dir)
+    if data is None:
+        return None
+    check_same_config(data, fp, run_dir)
+    _check_history(Path(run_dir) / "history.csv")
+    rebuilt = "move it away and run again: it is rebuilt from checkpoint.json"
+    _check_json(Path(run_dir) / "best.json", rebuilt if data.get("best") is not None else
+                "restore it from a copy (this checkpoint cannot rebuild it), or start afresh in another directory")
+    _check_json(Path(run_dir) / "summary.json", "move it away and run again: it is rewritten from checkpoint.json")
+    return data
+
+
+def _check_json(path: Path, fix: str) -> None:
+    if not path.exists():
+        return
+    try:
+        if not isinstance(read_json(path), dict):
+            raise ValueError("not a JSON object")
+    except (OSError, ValueError) as err:
+        raise ConfigError(f"resume: {path} is not JSON ({err}); {fix}") from None
+
+
+def _check_history(path: Path) -> None:
+    """Every complete line must be a row (same cells as the header, an integer generation).
+
+    A last line without its line end is a write cut short by a crash: resume rewrites the
+    file from the checkpoint, so that one is expected, not corrupt.
+    """
+    if not path.exists():
+        return
+    fix = "move history.csv away and run again: resume rebuilds it from checkpoint.json"
+    try:
+        text = path.read_text()
+    except (OSError, ValueError) as err:
+        raise ConfigError(f"resume: {path} is unreadable ({type(err).__name__}); {fix}") from None
+    lines = text.splitlines(keepends=True)
+    if lines and not lines[-1].endswith("\n"):
+        lines.pop()
+    if not lines:
+        return
+    header = next(csv.reader([lines[0]]))
+    if not header or header[0] != "generation":
+        raise ConfigError(f"resume: {path} line 1 is not history.csv's header; {fix}")
+    for n, line in enumerate(lines[1:], start=2):
+        cells = next(csv.reader([line]), [])
+        if len(cells) != len(header) or not cells[0].isdigit():
+            shown = line.strip()[:40]
+            raise ConfigError(f"resume: {path} line {n} is not a row of a run ({shown!r}); {fix}")
 
 
 def describe(data: Any) -> str:

@@ -3,11 +3,24 @@
 Hydra composes the config; errors of composition (unknown option of a group, unknown key,
 bad override syntax) and of validation (types, ranges) become one line on stderr naming the
 key, the value and what is allowed, and exit code 2. ``HYDRA_FULL_ERROR=1`` re-raises with
-the traceback.
+the traceback. An existing run directory is locked and its files checked here too, before
+Hydra writes into it.
+
+Exit codes of ``python -m morphdev`` (docs/concepts.md, "Reliability"):
+
+====  =====================================================================================
+0     the run finished (or had finished already)
+2     bad input: a config value, or a run file that is corrupt or of another config/format
+74    a write failed (disk full, quota, I/O error); the last finished generation is saved
+75    the run directory is in use by another morphdev process (its pid is named)
+130   stopped by Ctrl-C (SIGINT) after the last finished generation
+143   stopped by SIGTERM (a cluster's time limit, ``kill``) after the last finished generation
+====  =====================================================================================
 """
 from __future__ import annotations
 
 import os
+import signal
 import sys
 import tempfile
 from pathlib import Path
@@ -15,6 +28,8 @@ from pathlib import Path
 from .config import ConfigError
 
 EXIT_BAD_INPUT = 2
+EXIT_WRITE_FAILED = 74  # sysexits.h EX_IOERR
+EXIT_BUSY = 75  # sysexits.h EX_TEMPFAIL: try again once the other process has ended
 CONFIG_MODULE = "morphdev_conf"
 # Flags after which Hydra prints something instead of running: nothing to pre-check.
 _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "--shell-completion", "-sc",
@@ -22,12 +37,38 @@ _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "-
 _MULTIRUN_FLAGS = {"--multirun", "-m"}
 
 
-def fail(message: str) -> None:
-    """Print one line and exit with the bad-input code (traceback with HYDRA_FULL_ERROR=1)."""
+def fail(message: str, code: int = EXIT_BAD_INPUT) -> None:
+    """Print one line and exit with ``code`` (traceback with HYDRA_FULL_ERROR=1)."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1" and sys.exc_info()[0] is not None:
         raise
     print(f"morphdev: error: {message}", file=sys.stderr)
-    raise SystemExit(EXIT_BAD_INPUT)
+    raise SystemExit(code)
+
+
+class Stopped(KeyboardInterrupt):
+    """Raised by the SIGTERM handler: stop like Ctrl-C, but exit with 128 + the signal's number."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+def stop_on_signals() -> None:
+    """SIGTERM (a cluster's time limit or preemption, ``kill``) stops the run like Ctrl-C."""
+    def handler(signum, frame):
+        raise Stopped(signum)
+
+    signal.signal(signal.SIGTERM, handler)
+
+
+def stop_reason(stop: KeyboardInterrupt) -> str:
+    """``interrupted`` for Ctrl-C, ``stopped by SIGTERM`` for a :class:`Stopped`."""
+    return f"stopped by {signal.Signals(stop.signum).name}" if isinstance(stop, Stopped) else "interrupted"
+
+
+def exit_code(stop: KeyboardInterrupt) -> int:
+    """The shell's convention, 128 + the signal's number: 130 for Ctrl-C, 143 for SIGTERM."""
+    return 128 + (stop.signum if isinstance(stop, Stopped) else signal.SIGINT)
 
 
 def searchpath_override(argv: list[str]) -> list[str]:
@@ -124,8 +165,35 @@ def precheck(argv: list[str]) -> None:
             except ConfigError as err:
                 fail(str(err))
             check_writable(str(cfg.hydra.run.dir))
+            guard_run_dir(str(cfg.hydra.run.dir), cfg)
     finally:
         GlobalHydra.instance().clear()
+
+
+def guard_run_dir(run_dir: str, cfg) -> None:
+    """An existing run directory: take its lock for this process and check its files.
+
+    Before Hydra writes ``.hydra/`` or its log there: a second writer, a corrupt file or a
+    checkpoint of another config is refused (one line) with the directory as it was. A sweep's
+    jobs skip this; each locks and checks its own directory when it starts.
+    """
+    from omegaconf import OmegaConf
+
+    from . import checkpoint, rundir
+
+    path = Path(run_dir).expanduser()
+    if not path.is_dir():
+        return
+    try:
+        rundir.lock(path)
+    except rundir.RunDirBusy as err:
+        fail(str(err), EXIT_BUSY)
+    config = {k: OmegaConf.to_container(v, resolve=True) if OmegaConf.is_config(v) else v
+              for k, v in cfg.items() if k != "hydra"}
+    try:
+        checkpoint.inspect(path, checkpoint.fingerprint(config))
+    except ConfigError as err:
+        fail(str(err))
 
 
 def check_writable(run_dir: str) -> None:

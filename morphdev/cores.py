@@ -3,6 +3,12 @@
 A SLURM task's affinity is already its ``cpus_per_task``; but Hydra's joblib launcher runs
 ``n_jobs`` jobs side by side, each seeing every core, and submitit's local launcher starts
 every job at once. For those, each job's evaluator gets its share of the cores.
+
+Workers asked beyond that share, or beyond the population, are capped with one line on
+stderr before anything starts, not refused: the episodes are independent and each is
+simulated alike wherever it runs, so the count changes the speed, never the results, and a
+command line written for a large node still runs on a laptop. Past the cores, workers only
+add processes and memory (``workers=1000`` on two cores would start hundreds of engines).
 """
 from __future__ import annotations
 
@@ -38,14 +44,36 @@ def concurrent_jobs(hydra_cfg: Any) -> int:
     return 1
 
 
-def cap_workers(evaluator_cfg: Any, jobs: int) -> None:
-    """Give the evaluator at most cores // jobs workers (0, "all cores", becomes that share)."""
+def cap_workers(evaluator_cfg: Any, jobs: int = 1, population: int | None = None) -> None:
+    """Bound ``evaluator_cfg.workers`` (in place) to this job's cores and to ``population``.
+
+    This job's cores are :func:`available_cores` shared among ``jobs`` sweep jobs running at
+    once. A count above the bound is lowered, with one line on stderr saying why; ``0``
+    ("all cores") becomes the bound silently where that is fewer than all cores. An
+    evaluator whose workers run elsewhere (a Ray cluster's ``address``) is bounded by the
+    population only.
+    """
     workers = getattr(evaluator_cfg, "workers", None)
-    if workers is None or jobs <= 1:
+    if workers is None:
         return
-    share = max(1, available_cores() // jobs)
-    if workers == 0 or workers > share:
-        if workers > share:
-            print(f"morphdev: evaluator.workers={workers} lowered to {share}: {jobs} sweep jobs share "
-                  f"{available_cores()} cores", file=sys.stderr)
-        evaluator_cfg.workers = share
+    cores = available_cores()
+    share = max(1, cores // max(1, jobs))
+    remote = bool(getattr(evaluator_cfg, "address", ""))
+    bounds = [b for b in (None if remote else share, population) if b]
+    if not bounds:
+        return
+    bound = min(bounds)
+    if workers == 0:
+        if bound < cores:
+            evaluator_cfg.workers = bound
+        return
+    if workers <= bound:
+        return
+    if population and bound == population and (remote or population < share):
+        why = f"a population of {population} keeps at most {population} busy"
+    elif jobs > 1:
+        why = f"{jobs} sweep jobs share {cores} cores"
+    else:
+        why = f"this process may run on {cores} cores; more only add processes and memory, results are the same"
+    print(f"morphdev: evaluator.workers={workers} lowered to {bound}: {why}", file=sys.stderr, flush=True)
+    evaluator_cfg.workers = bound

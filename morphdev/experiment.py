@@ -10,9 +10,11 @@
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import platform
 import random
+import signal
 import sys
 import time
 from dataclasses import dataclass
@@ -27,7 +29,8 @@ from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .registry import get_plugin_manager, get_registry
 from . import checkpoint
-from .rundir import RunDir, history_fields, read_json
+from .cli import EXIT_WRITE_FAILED, Stopped, exit_code, stop_reason
+from .rundir import RunDir, WriteFailed, history_fields, locked, read_json
 
 GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
 N_INPUTS = 2  # the open-loop inputs: sine and bias
@@ -109,38 +112,50 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
     group choices (``morph: quadruped``), stored in summary.json for readers.
 
     If ``run_dir`` holds a checkpoint of the same config, the run continues after its last
-    finished generation (bit-identically); a finished run is left as it is.
+    finished generation (bit-identically); a finished run is left as it is. The directory is
+    locked for the run (:func:`~morphdev.rundir.locked`; RunDirBusy if another process holds
+    it). Ctrl-C, SIGTERM (:class:`~morphdev.cli.Stopped`) and a failed write (disk full) stop
+    the run with one line on stderr and ``SystemExit`` (codes in :mod:`morphdev.cli`); the
+    files are then those of the last finished generation.
     """
     out = RunDir(run_dir)
+    with locked(out.path):
+        return _run(p, out, config, options)
+
+
+def _run(p: Plan, out: RunDir, config: dict | None, options: dict | None) -> dict:
     fp = checkpoint.fingerprint(config or {})
-    saved = checkpoint.load(out.path)
+    saved = checkpoint.inspect(out.path, fp)
     if saved is not None:
-        checkpoint.check_same_config(saved, fp, out.path)
         if saved["generation"] >= p.run.generations - 1 and (out.path / "summary.json").exists():
             print(f"morphdev: run in {out.path} already finished ({saved['generation'] + 1} generations); nothing to do")
-            return read_json(out.path / "summary.json")
+            return _read_summary(out.path / "summary.json")
         if saved["learner"] is None:
             raise ConfigError(f"resume: learner {p.names['learner']} cannot restore its state; start a new run directory")
 
     seed_everything(p.run.seed)  # before the parts: learners may draw while they start
-    morphology, growth, learner, evaluator, recorder = build_parts(p, out.path)
     hook = get_plugin_manager().hook
-
     rows: list[dict] = []
     evaluations, best_ever, first = 0, -np.inf, 0
-    if saved is not None:
-        learner.load_state(saved["learner"])
-        checkpoint.set_rng_state(saved["rng"])
-        rows, evaluations, best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
-        first = saved["generation"] + 1
-        print(f"morphdev: resuming {out.path} after generation {saved['generation']}", flush=True)
-        for row in rows if recorder else ():
-            recorder.generation(row)
-    fields = history_fields(learner.history_columns)
-    out.write_history(rows, fields)  # the header (and, on resume, the checkpoint's rows)
-    started = time.perf_counter()
-    last_saved = first - 1
+    best_record = None
+    last_saved = saved["generation"] if saved is not None else -1
+    evaluator = recorder = None
     try:
+        morphology, growth, learner, evaluator, recorder = build_parts(p, out.path)
+        if saved is not None:
+            learner.load_state(saved["learner"])
+            checkpoint.set_rng_state(saved["rng"])
+            rows, evaluations, best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
+            best_record = saved.get("best")
+            first = saved["generation"] + 1
+            print(f"morphdev: resuming {out.path} after generation {saved['generation']}", flush=True)
+            if best_record is not None and not (out.path / "best.json").exists():
+                out.write_best(best_record)  # moved away (or lost): the checkpoint holds it
+            for row in rows if recorder else ():
+                recorder.generation(row)
+        fields = history_fields(learner.history_columns)
+        out.write_history(rows, fields)  # the header (and, on resume, the checkpoint's rows)
+        started = time.perf_counter()
         for g in range(first, p.run.generations):
             t0 = time.perf_counter()
             stage = float(growth.stage(g))
@@ -152,41 +167,85 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
             evaluations += len(fit)
             if fit.max() > best_ever:
                 best_ever = float(fit.max())
-                out.write_best({
+                best_record = {
                     "learner": p.names["learner"], "fitness": best_ever, "generation": g, "stage": stage,
                     "morph": p.names["morph"], "sim": p.names["sim"], "controller": learner.best(),
-                })
+                }
+                out.write_best(best_record)
             row = history_row(g, stage, morphology.growth_quantity(stage), result, best_ever, evaluations,
                               time.perf_counter() - t0)
             row.update(learner_values(learner))
             rows.append(row)
-            out.append_history(row, fields)
-            checkpoint.save(out.path, {
-                "fingerprint": fp, "generation": g, "learner": _learner_state(learner),
-                "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations, "best_ever": best_ever,
-            })
+            # The checkpoint is the commit point: whatever was written before it (best.json,
+            # the row) is rewritten identically when the generation is run again on resume.
+            size = out.append_history(row, fields)
+            try:
+                checkpoint.save(out.path, {
+                    "fingerprint": fp, "generation": g, "learner": _learner_state(learner),
+                    "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations,
+                    "best_ever": best_ever, "best": best_record,
+                })
+            except WriteFailed:
+                with contextlib.suppress(OSError):
+                    out.truncate_history(size)  # history.csv stays that of the last saved generation
+                raise
             last_saved = g
             if recorder is not None:
                 _record(recorder, evaluator, body, result, row, g == p.run.generations - 1)
             if p.run.progress:
                 print(progress_line(row, p.run.generations), flush=True)
             hook.morphdev_generation_end(generation=g, record=row, run_dir=str(out.path))
-    except KeyboardInterrupt:
-        print(f"\nmorphdev: interrupted; generations up to {last_saved} are saved in {out.path}; "
-              "run the same command again to resume", file=sys.stderr, flush=True)
-        raise SystemExit(130) from None
+        summary = {
+            "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
+            "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
+            "wall_s": round(time.perf_counter() - started, 3), "names": p.names, "options": dict(options or {}),
+            "versions": _versions(evaluator.spec, learner),
+        }
+        out.write_summary(summary)
+    except KeyboardInterrupt as stop:
+        _quiet_stop()
+        lead = "" if isinstance(stop, Stopped) else "\n"  # after the terminal's ^C
+        print(f"{lead}morphdev: {stop_reason(stop)}; {_saved_text(last_saved, out.path)}", file=sys.stderr, flush=True)
+        raise SystemExit(exit_code(stop)) from None
+    except WriteFailed as err:
+        _quiet_stop()
+        print(f"morphdev: error: {err}; {_saved_text(last_saved, out.path)} once there is room again",
+              file=sys.stderr, flush=True)
+        raise SystemExit(EXIT_WRITE_FAILED) from None
     finally:
         if recorder is not None:
             recorder.close()
-        evaluator.close()
-    summary = {
-        "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
-        "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
-        "wall_s": round(time.perf_counter() - started, 3), "names": p.names, "options": dict(options or {}),
-        "versions": _versions(evaluator.spec, learner),
-    }
-    out.write_summary(summary)
+        if evaluator is not None:
+            evaluator.close()
     return summary
+
+
+def _saved_text(last_saved: int, path: Path) -> str:
+    """What is on disk after a stop, and what to do about it."""
+    if last_saved < 0:
+        return f"nothing saved yet in {path}; run the same command again to start the run"
+    return f"generations up to {last_saved} are saved in {path}; run the same command again to resume"
+
+
+def _quiet_stop() -> None:
+    """Ignore further Ctrl-C and SIGTERM while the stopping run closes its workers.
+
+    A second Ctrl-C would otherwise interrupt the (bounded) cleanup with a traceback; what
+    matters is already on disk.
+    """
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
+    except ValueError:  # not the main thread: signals are not ours to set
+        pass
+
+
+def _read_summary(path: Path) -> dict:
+    try:
+        return read_json(path)
+    except (OSError, ValueError) as err:
+        raise ConfigError(f"resume: {path} is unreadable ({type(err).__name__}: {err}); move it away and run "
+                          "the same command again: it is rewritten from checkpoint.json") from None
 
 
 def build_parts(p: Plan, run_dir: Path) -> tuple:

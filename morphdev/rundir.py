@@ -1,11 +1,27 @@
-"""A run's directory: history.csv, best.json, summary.json, written so a reader never sees half a file."""
+"""A run's directory: history.csv, best.json, summary.json, written so a reader never sees half a file.
+
+One writer per directory: :func:`locked` holds an exclusive ``flock`` on ``.morphdev.lock``
+for the run's life. The kernel drops the lock when its holder dies (even by ``kill -9``), so
+a stale lock never needs cleaning up. A write that fails (disk full, quota, I/O error) raises
+:class:`WriteFailed` naming the file, and leaves the file as it was before the write.
+"""
 from __future__ import annotations
 
+import contextlib
 import csv
+import io
 import json
 import os
+import socket
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Iterator, Sequence
+
+try:
+    import fcntl
+except ImportError:  # Windows: no flock; runs are not locked there
+    fcntl = None
+
+LOCK_FILE = ".morphdev.lock"
 
 #: The core's columns of history.csv; a learner may add its own after them (:func:`history_fields`).
 HISTORY_FIELDS = [
@@ -23,20 +39,53 @@ def history_fields(extra: Sequence[str] = ()) -> list[str]:
     return fields
 
 
+class WriteFailed(Exception):
+    """Writing a run file failed (``ENOSPC``, ``EDQUOT``, ``EIO`` ...); the file is unchanged."""
+
+    def __init__(self, path: Path, error: OSError):
+        self.path, self.error = Path(path), error
+        super().__init__(f"cannot write {self.path}: {error.strerror or error}")
+
+
+class RunDirBusy(Exception):
+    """Another process holds the run directory's lock."""
+
+    def __init__(self, path: Path, holder: str):
+        self.path, self.holder = Path(path), holder
+        super().__init__(f"run directory {self.path} is in use by another morphdev process ({holder}); "
+                         "wait for it to end or stop it, or choose another hydra.run.dir")
+
+
 def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
-    """Write JSON atomically (temp file + rename); ``indent=None`` writes it compact."""
+    """Write JSON atomically (temp file + rename); ``indent=None`` writes it compact.
+
+    On a failed write the temp file is removed (it may hold the last free blocks) and
+    :class:`WriteFailed` is raised; ``path`` keeps its previous content.
+    """
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     separators = None if indent is not None else (",", ":")
     # json.dumps, not json.dump: only the one-shot encoder runs in C (json.dump streams through
     # the pure-Python encoder, ~100 ms a generation for a NEAT checkpoint).
     text = json.dumps(data, indent=indent, separators=separators, sort_keys=False, default=_plain)
-    with open(tmp, "w") as fh:
-        fh.write(text)
-        fh.write("\n")
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    with _replacing(path, tmp):
+        with open(tmp, "w") as fh:
+            fh.write(text)
+            fh.write("\n")
+            fh.flush()
+            os.fsync(fh.fileno())
+
+
+@contextlib.contextmanager
+def _replacing(path: Path, tmp: Path) -> Iterator[None]:
+    """Write ``tmp`` in the block, then rename it over ``path``; on OSError drop ``tmp``."""
+    try:
+        yield
+        os.replace(tmp, path)
+    except OSError as err:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise WriteFailed(path, err) from None
 
 
 def _plain(value: Any) -> Any:
@@ -47,8 +96,56 @@ def _plain(value: Any) -> Any:
 
 
 def read_json(path: Path) -> Any:
+    """The JSON in ``path`` (OSError, ValueError as ``open`` and ``json`` raise them)."""
     with open(path) as fh:
         return json.load(fh)
+
+
+# The locks this process holds: run directory -> open lock file. A second flock() on a new
+# descriptor would conflict with our own lock, so a process reuses the one it holds.
+_held: dict[Path, int] = {}
+
+
+def lock(path: Path) -> bool:
+    """Lock run directory ``path`` (created if missing) for this process; RunDirBusy if taken.
+
+    Returns False if this process held the lock already, True if it took it now. The lock
+    file keeps the holder's pid and host, for the message another process gets.
+    """
+    key = Path(path).resolve()
+    if key in _held or fcntl is None:
+        return False
+    key.mkdir(parents=True, exist_ok=True)
+    fd = os.open(key / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+        os.close(fd)
+        who = f"pid {holder[0]} on {holder[1]}" if len(holder) >= 2 else "pid unknown"
+        raise RunDirBusy(key, who) from None
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, f"{os.getpid()} {socket.gethostname()}\n".encode(), 0)
+    _held[key] = fd
+    return True
+
+
+def unlock(path: Path) -> None:
+    """Release the lock this process holds on ``path`` (no-op if it holds none)."""
+    fd = _held.pop(Path(path).resolve(), None)
+    if fd is not None:
+        os.close(fd)  # closing the only descriptor releases the flock
+
+
+@contextlib.contextmanager
+def locked(path: Path) -> Iterator[None]:
+    """Hold ``path``'s lock in the block; one taken earlier by this process is kept after it."""
+    took = lock(path)
+    try:
+        yield
+    finally:
+        if took:
+            unlock(path)
 
 
 class RunDir:
@@ -69,21 +166,41 @@ class RunDir:
         written before a learner had that column) gets an empty cell.
         """
         tmp = self.history.with_name("history.csv.tmp")
-        with open(tmp, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=list(fields))
-            writer.writeheader()
-            for row in rows:
-                writer.writerow(_cells(row, fields))
-        os.replace(tmp, self.history)
+        with _replacing(self.history, tmp):
+            with open(tmp, "w", newline="") as fh:
+                writer = csv.DictWriter(fh, fieldnames=list(fields))
+                writer.writeheader()
+                for row in rows:
+                    writer.writerow(_cells(row, fields))
 
-    def append_history(self, row: dict, fields: Sequence[str] = HISTORY_FIELDS) -> None:
+    def append_history(self, row: dict, fields: Sequence[str] = HISTORY_FIELDS) -> int:
         """Add one generation's row (after :meth:`write_history` started the file, same ``fields``).
 
-        A torn last line after a crash is harmless: resume rewrites the file from the
-        checkpoint's rows before it appends again.
+        Returns the file's size before the row, for :meth:`truncate_history`. A failed write
+        is cut back off (WriteFailed); a torn last line after a crash is harmless too: resume
+        rewrites the file from the checkpoint's rows before it appends again.
         """
-        with open(self.history, "a", newline="") as fh:
-            csv.DictWriter(fh, fieldnames=list(fields)).writerow(_cells(row, fields))
+        line = io.StringIO(newline="")
+        csv.DictWriter(line, fieldnames=list(fields)).writerow(_cells(row, fields))
+        data = line.getvalue().encode()
+        # Unbuffered: a buffered file would retry the failed bytes when it is closed.
+        fd = os.open(self.history, os.O_WRONLY | os.O_APPEND)
+        try:
+            size = os.fstat(fd).st_size
+            try:
+                while data:
+                    data = data[os.write(fd, data):]
+            except OSError as err:
+                os.ftruncate(fd, size)  # needs no free block: a full disk can always shrink a file
+                raise WriteFailed(self.history, err) from None
+        finally:
+            os.close(fd)
+        return size
+
+    def truncate_history(self, size: int) -> None:
+        """Cut history.csv back to ``size`` bytes (a row whose checkpoint could not be saved)."""
+        with open(self.history, "r+b") as fh:
+            fh.truncate(size)
 
     def read_history(self) -> list[dict]:
         if not self.history.exists():

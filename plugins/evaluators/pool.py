@@ -14,13 +14,21 @@ Faults: every wait is bounded (``timeout``, ``start_timeout``). A worker that di
 times out is reaped, restarted and given its slice again, ``retries`` times; then the pool
 shuts down and :class:`~.slices.WorkerFailed` names the worker, its pid, the engine and the
 slice. ``close()`` stops and joins every worker, so no zombie is left.
+
+Stopping: a worker starts with SIGINT blocked and then ignores it, so a Ctrl-C (which the
+terminal sends to every process of the group) reaches only the main process, which stops
+the workers itself; a worker whose main process is gone exits at once and silently.
+Only as many workers start as the population has episodes (never an idle process).
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import os
 import pickle
 import signal
 import sys
+import threading
 import time
 import weakref
 from dataclasses import dataclass
@@ -62,6 +70,39 @@ def _exit_text(process) -> str:
         except ValueError:
             return f"was killed by signal {-code}"
     return f"exited with code {code}"
+
+
+@contextlib.contextmanager
+def _signals_deferred():
+    """Hold back Ctrl-C and SIGTERM while a worker process is started.
+
+    ``Process.start()`` cut short between exec and sending the child its start data leaves a
+    child that dies with an EOFError traceback. So here a signal's Python handler only
+    notes it, and runs once the start is done. SIGINT is also blocked in this thread: the
+    child inherits the blocked mask through exec, so a Ctrl-C to the process group cannot
+    raise KeyboardInterrupt in it while it imports (the worker ignores SIGINT, then unblocks it).
+    """
+    main = threading.current_thread() is threading.main_thread()
+    noted: list[int] = []
+    handlers = {}
+    if main:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            handlers[sig] = signal.signal(sig, lambda signum, frame: noted.append(signum))
+    blocked = hasattr(signal, "pthread_sigmask")
+    old_mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if blocked else None
+    try:
+        yield
+    finally:
+        if blocked:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old_mask)
+        for sig, handler in handlers.items():
+            signal.signal(sig, handler)
+        for sig in dict.fromkeys(noted):
+            handler = handlers[sig]
+            if callable(handler):
+                handler(sig, None)  # e.g. raises KeyboardInterrupt, now that the child is started
+            elif handler == signal.SIG_DFL:
+                os.kill(os.getpid(), sig)
 
 
 def _stop(workers: list[_Worker | None], grace: float = 5.0) -> None:
@@ -112,13 +153,23 @@ class PoolEvaluator(Evaluator):
         process = self._ctx.Process(
             target=serve, args=(worker_end, self._spec), name=f"morphdev-pool-{i}", daemon=True
         )
-        process.start()
+        with _signals_deferred():
+            process.start()
         worker_end.close()  # the worker holds the only other end: its death gives EOF here
         return process, main_end
 
     def _start(self, indices: list[int]) -> None:
         """Start workers ``indices`` together and wait (bounded) until each has its simulator."""
-        started = {i: self._launch(i) for i in indices}
+        started: dict = {}
+        try:
+            for i in indices:
+                started[i] = self._launch(i)
+            self._await_ready(started)
+        except KeyboardInterrupt:
+            self._drop(started)  # the workers not handed to the pool yet
+            raise
+
+    def _await_ready(self, started: dict) -> None:
         deadline = time.monotonic() + self.config.start_timeout
         waiting = dict(started)
         while waiting:
@@ -158,8 +209,8 @@ class PoolEvaluator(Evaluator):
                 process.join(timeout=2.0)
                 conn.close()
 
-    def _ensure_started(self) -> None:
-        missing = [i for i, w in enumerate(self._pool) if w is None]
+    def _ensure_started(self, needed: int) -> None:
+        missing = [i for i, w in enumerate(self._pool[:needed]) if w is None]
         if missing:
             try:
                 self._start(missing)
@@ -184,7 +235,7 @@ class PoolEvaluator(Evaluator):
         """Slice ``i`` of ``targets`` to worker ``i``; retry a dead worker's slice."""
         targets = np.ascontiguousarray(targets, dtype=np.float64)
         slices = contiguous_slices(len(targets), self.workers)
-        self._ensure_started()
+        self._ensure_started(len(slices))
         results: list = [None] * len(slices)
         failures = [0] * len(slices)
         deadline = {}
@@ -218,7 +269,8 @@ class PoolEvaluator(Evaluator):
                         self._retry(i, why, failures, slices, body, targets, deadline)
         except BaseException:
             # Replies still on their way would be read as the next generation's: start over.
-            self._shutdown()
+            # The slices' work is lost anyway, so the workers get little time to finish it.
+            _stop(self._pool, grace=1.0)
             raise
         return arrays_to_result(results)
 

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import signal
+import threading
 import traceback
 from multiprocessing.connection import Connection
 
@@ -23,8 +24,13 @@ from multiprocessing.connection import Connection
 def serve(conn: Connection, spec: dict) -> None:
     """Entry point of a worker process: ``spec`` is a SimulatorSpec as a dict."""
     # Ctrl-C reaches the whole process group; the main process stops the workers itself
-    # (Evaluator.close), so a worker must not die half-way through a reply.
+    # (Evaluator.close), so a worker must not die half-way through a reply. The pool starts
+    # the worker with SIGINT blocked (see pool._signals_deferred): ignore it before unblocking,
+    # which drops a Ctrl-C that came while the worker was importing.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    _exit_with_parent()
     from morphdev.evaluator import SimulatorSpec
 
     from .slices import result_to_arrays
@@ -32,9 +38,10 @@ def serve(conn: Connection, spec: dict) -> None:
     try:
         sim = SimulatorSpec(**spec).build()
     except Exception:
-        conn.send(("error", traceback.format_exc()))
+        _send(conn, ("error", traceback.format_exc()))
         return
-    conn.send(("ready", os.getpid()))
+    if not _send(conn, ("ready", os.getpid())):
+        return
     try:
         while True:
             try:
@@ -48,7 +55,33 @@ def serve(conn: Connection, spec: dict) -> None:
                 reply = ("ok", result_to_arrays(sim.simulate_batch(body, targets, threads=1)))
             except Exception:
                 reply = ("error", traceback.format_exc())
-            conn.send(reply)
+            if not _send(conn, reply):
+                break
     finally:
         sim.close()
         conn.close()
+
+
+def _send(conn: Connection, msg: tuple) -> bool:
+    """Send ``msg``; False (no traceback) if the main process has closed its end or died."""
+    try:
+        conn.send(msg)
+        return True
+    except (OSError, EOFError):  # BrokenPipeError, ConnectionResetError
+        return False
+
+
+def _exit_with_parent() -> None:
+    """Exit at once, silently, when the main process is gone (``kill -9``, a crash), even in
+    the middle of a slice: nobody would read its result."""
+    import multiprocessing
+
+    parent = multiprocessing.parent_process()
+    if parent is None:
+        return
+
+    def watch() -> None:
+        parent.join()  # returns when the parent's end of the start pipe closes: it exited
+        os._exit(0)
+
+    threading.Thread(target=watch, name="morphdev-parent-watch", daemon=True).start()

@@ -25,3 +25,20 @@ def test_run_survives_a_killed_worker_with_identical_results(tmp_path):
     assert history(run) == history(straight)
     time.sleep(0.5)
     assert not [p for p in psutil.process_iter(["cmdline"]) if str(run) in " ".join(p.info["cmdline"] or [])]
+
+
+def test_a_worker_killed_every_few_generations_never_hangs_the_run(tmp_path):
+    args = [*ARGS[:2], "generations=12", *ARGS[3:]]
+    straight = tmp_path / "straight"
+    assert run_cli(*args, f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
+    run = tmp_path / "run"
+    proc = start([*args, f"hydra.run.dir={run}"], tmp_path)
+    for k, victim in ((1, 0), (4, 1), (7, 0), (10, 1)):
+        wait_for_generation(proc, k)
+        workers = sorted((c for c in psutil.Process(proc.pid).children(recursive=True)
+                          if "spawn_main" in " ".join(c.cmdline())), key=lambda c: c.create_time())
+        workers[victim % len(workers)].send_signal(signal.SIGKILL)
+    out, err = proc.communicate(timeout=240)
+    assert proc.returncode == 0, err[-2000:]
+    assert err.count("restarting it") == 4
+    assert history(run) == history(straight)

@@ -20,17 +20,19 @@ def history(run):
     return [[v for i, v in enumerate(line.split(",")) if i != wall] for line in lines]
 
 
-def start(args, cwd):
+def start(args, cwd, **popen):
+    """``python -m morphdev args`` in the background, its output piped (``popen``: more Popen options)."""
     env = {**os.environ}
     env.pop("HYDRA_FULL_ERROR", None)
     return subprocess.Popen([sys.executable, "-m", "morphdev", *args], cwd=cwd, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
 
 
 def wait_for_generation(proc, k):
     """Read progress lines until generation k is reported."""
     for line in proc.stdout:
-        if line.startswith(f"gen {k}/") or line.startswith(f"gen  {k}/"):
+        words = line.split()
+        if words[:1] == ["gen"] and words[1].startswith(f"{k}/"):
             return
     raise AssertionError(f"run ended before generation {k}: {proc.stderr.read()[-2000:]}")
 
