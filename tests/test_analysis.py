@@ -505,3 +505,19 @@ def test_fig4_legend_covers_no_box():
     assert not any(legend.overlaps(b) for b in boxes)
     assert not any(legend.overlaps(ax.get_window_extent()) for ax in fig.axes)
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["quadruped", "hexapod", "octopod"]
+
+
+def test_a_garbage_line_in_a_history_is_one_line_naming_the_file(tmp_path):
+    sweep = tmp_path / "sweep"
+    for i, until in enumerate((0, 60)):
+        write_job(sweep / str(i), "quadruped", until, 0, GENERATIONS)
+    history = sweep / "1" / "history.csv"
+    with open(history, "a") as fh:
+        fh.write("\x00\x00garbage,,,\n")
+    before = history.read_bytes()
+    out = subprocess.run([sys.executable, "-m", "morphdev.analyze", str(sweep), "--out", str(tmp_path / "a")],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2
+    assert out.stderr.strip().count("\n") == 0
+    assert str(history) in out.stderr and f"line {GENERATIONS + 2}" in out.stderr
+    assert history.read_bytes() == before and not (tmp_path / "a" / "report.md").exists()

@@ -86,12 +86,25 @@ def _until(config: dict) -> int:
     return int(growth.get("until", 0))
 
 
+#: Columns every history row must have as numbers for the analysis to use it.
+REQUIRED_COLUMNS = ("generation", "best")
+
+
 def _read_history(path: Path) -> list[dict]:
+    """The numeric cells of each row; a row without a number in a required column (a line
+    of garbage, a half-written row) is refused in one line naming the file and the row."""
     if not path.exists():
         return []
     with open(path, newline="") as fh:
-        return [{k: v for k, v in ((k, _number(v)) for k, v in row.items()) if v is not None}
-                for row in csv.DictReader(fh)]
+        rows = []
+        for line, row in enumerate(csv.DictReader(fh), start=2):
+            values = {k: v for k, v in ((k, _number(v)) for k, v in row.items() if k is not None) if v is not None}
+            missing = [c for c in REQUIRED_COLUMNS if c not in values]
+            if missing:
+                raise ConfigError(f"{path}: line {line} has no number in {', '.join(missing)}; "
+                                  "the file is damaged: remove that line (or the run) and analyze again")
+            rows.append(values)
+        return rows
 
 
 def _number(text):
