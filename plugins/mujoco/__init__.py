@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from morphdev import hookimpl
 
-from .config import MujocoConfig
+from .config import EXPORT_FORMATS, MujocoConfig
 
 
 def mujoco_simulator(config: MujocoConfig | None = None, episode=None):
@@ -20,6 +20,8 @@ def mujoco_simulator(config: MujocoConfig | None = None, episode=None):
 
 # Evaluators may ask the factory before building: the batch path is native (mujoco.rollout).
 mujoco_simulator.native_batch = True
+# ... and python -m morphdev.export which formats it writes.
+mujoco_simulator.export_formats = EXPORT_FORMATS
 
 
 def __getattr__(name: str):

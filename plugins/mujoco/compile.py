@@ -159,10 +159,14 @@ def _vrep_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig, timest
         damper.biasprm[:3] = [0.0, 0.0, -1.0]
 
 
-def compile_body(body: Body, config: MujocoConfig, timestep: float) -> Compiled:
+def compile_body(body: Body, config: MujocoConfig, timestep: float, spec: mujoco.MjSpec | None = None) -> Compiled:
     """Compile ``body``, collect the indices of its joints, links and front site, and
-    :func:`~.model.pose` it (start state, V-REP gains)."""
-    model = build_spec(body, config, timestep).compile()
+    :func:`~.model.pose` it (start state, V-REP gains).
+
+    ``spec`` is ``build_spec(body, config, timestep)`` if the caller keeps it (the export
+    copies the posed model back into it); None builds one.
+    """
+    model = (spec if spec is not None else build_spec(body, config, timestep)).compile()
     name2id = lambda kind, name: mujoco.mj_name2id(model, kind, name)
     jnt = lambda name: int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, name)])
     servoed = body.controlled + body.growth_joints

@@ -11,6 +11,8 @@ from morphdev.config import ConfigError, bounded
 INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4", "discrete")
 BATCH_PATHS = ("rollout", "batch", "python")
 SERVOS = ("vrep", "pd")
+#: The files the backend exports (format -> file suffix): ``python -m morphdev.export``.
+EXPORT_FORMATS = {"mjcf": ".xml"}
 
 
 @dataclass

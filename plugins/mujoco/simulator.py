@@ -26,7 +26,7 @@ from morphdev.episode import EpisodeConfig
 from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
 
 from .compile import SETTABLE, Compiled, compile_body, pose
-from .config import MujocoConfig
+from .config import EXPORT_FORMATS, MujocoConfig
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 _CTRL = mujoco.mjtState.mjSTATE_CTRL
@@ -62,6 +62,8 @@ class MujocoSimulator(Simulator):
     servo_slew_rtol = 0.07
     #: Compiled structures kept, least recently used dropped (growth changes no structure).
     cache_size = 8
+    #: What :meth:`export` writes (format -> file suffix).
+    export_formats = EXPORT_FORMATS
 
     def __init__(self, config: MujocoConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or MujocoConfig(), episode or EpisodeConfig())
@@ -303,6 +305,15 @@ class MujocoSimulator(Simulator):
             # computed in this step, from the state before integration.
             times[i], positions[i], efforts[i] = d.time, d.qpos[adr], d.qfrc_actuator[dof]
         return JointProbe(times=times, positions=positions, efforts=efforts)
+
+    def export(self, body: Body, fmt: str = "mjcf", source: str | None = None) -> str:
+        """``body``'s model as an MJCF file's text, bitwise the model its episodes run on
+        (:mod:`~.export`); ``source`` is named in the file's comment."""
+        if fmt not in self.export_formats:
+            raise ValueError(f"{fmt}: MuJoCo exports {', '.join(self.export_formats)}")
+        from .export import to_mjcf
+
+        return to_mjcf(body, self.config, self.episode, source)
 
     def model_mass(self, body: Body) -> float:
         """Total mass of the compiled model (kg)."""

@@ -48,6 +48,8 @@ class PybulletSimulator(Simulator):
     """
 
     deterministic = "bitwise"  # same controls, same bits (restoreState restores everything)
+    #: What :meth:`export` writes (format -> file suffix): ``python -m morphdev.export``.
+    export_formats = {"urdf": ".urdf"}
 
     def __init__(self, config: PybulletConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or PybulletConfig(), episode or EpisodeConfig())
@@ -291,6 +293,15 @@ class PybulletSimulator(Simulator):
         (see :func:`~morphdev_plugins.pybullet.urdf.body_to_urdf`); those are set after loading.
         """
         return body_to_urdf(body)
+
+    def export(self, body: Body, fmt: str = "urdf", source: str | None = None) -> str:
+        """The URDF this simulator loads for ``body``, with a comment giving every setting it
+        makes after loading (:mod:`~.export`); ``source`` is named in the comment."""
+        if fmt not in self.export_formats:
+            raise ValueError(f"{fmt}: pybullet exports {', '.join(self.export_formats)}")
+        from .export import to_urdf
+
+        return to_urdf(body, self.config, self.episode, (self._kp_rev, self._kp_pri), source)
 
     def close(self) -> None:
         if getattr(self, "_cid", -1) >= 0:
