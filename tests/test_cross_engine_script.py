@@ -29,9 +29,16 @@ def ce():
         sys.modules.pop(spec.name, None)
 
 
-def _body(ce, option: str, stage: float):
+def _body(ce, option: str, stage: float, **keys):
     kind, section = ce.morph_configs([option])[option]
-    return get_registry().build("morphology", kind, section, prefix="morph").body(stage)
+    return get_registry().build("morphology", kind, {**section, **keys}, prefix="morph").body(stage)
+
+
+def _foot_y(axis, angle):
+    """y of a unit foot hanging straight down (0, 0, -1) below a joint with ``axis``, after
+    turning by ``angle`` (Rodrigues; the axis is perpendicular to the foot)."""
+    u, v = np.asarray(axis, float), np.array([0.0, 0.0, -1.0])
+    return np.cross(u, v)[1] * np.sin(angle)
 
 
 @pytest.mark.parametrize("option", ["quadruped", "hexapod", "octopod"])
@@ -42,11 +49,56 @@ def test_gaits_are_fixed_functions_of_the_leg_layout(ce, option):
         a, b = gait(body, 30), gait(body, 30)
         assert a.shape == (30, body.n_controls) and np.array_equal(a, b), name
         assert np.all(a >= lo) and np.all(a <= hi), name
-    # The shared law with the trot's phases is the trot of morphdev.testing.gaits.
-    same = ce.phased_gait(body, 30, lambda pair, side, pairs: np.pi * ((pair + side) % 2))
-    assert np.array_equal(same, trot(body, 30))
+    # The trot has the phases and the swing of morphdev.testing.gaits.trot; only the lift's
+    # sign may differ, so the two agree on every column up to sign.
+    ours, theirs = ce.GAITS["trot"](body, 30), trot(body, 30)
+    swing = [j.name.endswith("_swing") for j in body.controlled]
+    assert np.array_equal(ours[:, swing], theirs[:, swing])
+    assert np.array_equal(np.abs(ours), np.abs(theirs))
     assert not np.array_equal(ce.GAITS["wave"](body, 30), ce.GAITS["trot"](body, 30))
     assert not ce.GAITS["stand"](body, 30).any()
+
+
+@pytest.mark.parametrize("layout", ["scene", "compact"])
+def test_every_lift_swings_its_foot_outward(ce, layout):
+    # The scene layout's lift axes are -x on both sides, the compact layout's mirrored: on
+    # either, every lifted foot must move away from the midline (+y left, -y right), so that
+    # the gait is the same on both sides.
+    body = _body(ce, "hexapod", 1.0, layout=layout)
+    for name, gait in ce.GAITS.items():
+        targets = gait(body, 30)
+        for a, joint in enumerate(body.controlled):
+            if joint.name.endswith("_lift"):
+                outward = 1.0 if joint.name[-6] == "l" else -1.0
+                y = np.array([_foot_y(joint.axis, t) for t in targets[:, a]])
+                assert np.all(outward * y >= 0.0), (name, joint.name)
+                assert name == "stand" or np.any(outward * y > 0.0), (name, joint.name)
+
+
+def test_trot_is_morphdev_testing_trot_where_lifts_are_mirrored(ce):
+    body = _body(ce, "hexapod", 1.0, layout="compact")
+    assert np.array_equal(ce.GAITS["trot"](body, 30), trot(body, 30))
+
+
+def test_trot_keeps_its_heading_on_the_authors_hexapod(ce):
+    # With one lift sign for both sides the hexapod's short-legged trot turned by roughly a
+    # quarter to a half turn on every engine; mirrored, it keeps within a few degrees.
+    from morphdev.testing.kinematics import quat_rotate
+
+    episode = EpisodeConfig()
+    sims = ce.build_simulators(ce.ENGINES, episode, log=lambda _: None)
+    if not sims:
+        pytest.skip("no physics engine importable")
+    body = _body(ce, "hexapod", 0.0)
+    try:
+        for engine, sim in sims.items():
+            q = sim.trajectory(body, ce.GAITS["trot"](body, episode.control_steps)).quaternions[-1, 0]
+            ahead = quat_rotate(q, np.array([1.0, 0.0, 0.0]))
+            heading = np.degrees(np.arctan2(ahead[1], ahead[0]))
+            assert abs(heading) < 20.0, (engine, heading)
+    finally:
+        for sim in sims.values():
+            sim.close()
 
 
 def test_morph_configs_are_the_shipped_yaml(ce):

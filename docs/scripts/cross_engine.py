@@ -3,9 +3,11 @@
 For every gait of :data:`GAITS`, every morphology of ``conf/morph/*.yaml`` (the shipped
 configs) and the growth stages 1 (full leg length) and 0 (unrolled), each registered
 simulator runs one episode of the paper's protocol (``EpisodeConfig()``: 30 control steps
-of 100 ms, 5 ms physics) through ``simulate_batch``, and the core scores it with
-``morphdev.episode.fitness_from`` (forward displacement of the body's front). The numbers
-are the sim-to-sim gap a user inherits by changing ``sim=``: measured, never tuned.
+of 100 ms, 5 ms physics) through ``simulate_batch`` with its shipped ``conf/sim`` section,
+and the core scores it with ``morphdev.episode.fitness_from`` as ``fitness=forward`` (the
+front's forward displacement: a run's default ``head_x`` adds the head's start offset, the
+same on every engine). The numbers are the sim-to-sim gap a user inherits by changing
+``sim=``: measured, never tuned.
 
 Regenerate (writes the table between the markers of docs/backends.md and the CSV)::
 
@@ -14,9 +16,10 @@ Regenerate (writes the table between the markers of docs/backends.md and the CSV
 ``--engines mujoco,pybullet`` or ``--morphs quadruped`` restrict the run; ``--dry-run``
 prints the table without writing; ``--set mujoco.revolute_kp=20`` and
 ``--morph-set friction=0.7`` change one engine's or every robot's keys for a sensitivity run
-(which never writes: the committed table is the shipped configs'). Every gait is a deterministic function of the control
-step and the body's leg layout (joint names ``leg<pair><l|r>_<swing|lift>``), for any
-number of legs.
+(which never writes: the committed table is the shipped configs'), e.g.
+``--set mujoco.servo=pd --set pybullet.servo=pd --set dart.servo=pd`` for the earlier servo
+laws. Every gait is a deterministic function of the control step and the body's leg layout
+(joint names ``leg<pair><l|r>_<swing|lift>`` and their axes), for any number of legs.
 """
 from __future__ import annotations
 
@@ -26,7 +29,7 @@ import math
 import re
 import sys
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -36,7 +39,7 @@ import yaml
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig, fitness_from
 from morphdev.registry import get_registry
-from morphdev.testing.gaits import backward_sign, trot
+from morphdev.testing.gaits import backward_sign
 
 ROOT = Path(__file__).resolve().parents[2]
 CONF_MORPH = ROOT / "conf" / "morph"
@@ -51,7 +54,11 @@ STAGES = (1.0, 0.0)
 
 # The shared gait law (the trot's, morphdev.testing.gaits): one period of 6 control steps
 # (0.6 s), swing amplitude 0.4 rad, lift amplitude 0.5 rad. The gaits differ only in the
-# phase of each leg, so a difference between them is the phase pattern's doing.
+# phase of each leg, so a difference between them is the phase pattern's doing. Like the
+# swing, the lift is mirrored left/right from the joint's axis (outward_sign): the authors'
+# robots have the lift axis -x on every leg, so one positive target would swing the left
+# feet inward and the right ones outward, and the robots would turn instead of walking
+# ahead (the hexapod's trot on short legs turned by about 90-140 degrees on every engine).
 PERIOD = 6.0
 SWING = 0.4
 LIFT = 0.5
@@ -74,13 +81,24 @@ def leg_layout(body: Body) -> list[tuple[int, int, str]]:
     return out
 
 
+def outward_sign(axis: tuple, side: str) -> float:
+    """+1 if a positive target on this lift joint swings its foot outward (away from the
+    body's midline), else -1.
+
+    A foot hanging at z = -L below a lift axis (a_x, 0, 0), turned by theta, moves by
+    a_x L sin(theta) along y (left side outward: +y).
+    """
+    return axis[0] * (1.0 if side == "l" else -1.0)
+
+
 def phased_gait(body: Body, control_steps: int, phase: Callable[[int, int, int], float]) -> np.ndarray:
     """Targets [control_steps, controls] of the trot's law with leg phases from ``phase``.
 
     ``phase(pair, side, pairs)`` gives a leg's phase offset (rad); with
     ``phi = 2 pi k / PERIOD + offset`` at control step k, swing ``= SWING cos(phi)`` and lift
-    ``= LIFT max(0, sin(phi))``: the foot is raised while it swings forward and pushes
-    backwards on the ground.
+    ``= LIFT max(0, sin(phi))``, each signed so that a positive swing moves the foot forward
+    (``backward_sign``) and a lift swings it outward (:func:`outward_sign`): the foot is
+    raised while it swings forward and pushes backwards on the ground, the same on both sides.
     """
     layout = leg_layout(body)
     pairs = 1 + max(p for p, _, _ in layout)
@@ -89,16 +107,19 @@ def phased_gait(body: Body, control_steps: int, phase: Callable[[int, int, int],
     joints = body.controlled
     for a, (pair, side, kind) in enumerate(layout):
         phi = 2 * np.pi * k / PERIOD + phase(pair, side, pairs)
+        lr = "l" if side == 0 else "r"
         if kind == "swing":
-            out[:, a] = SWING * np.cos(phi) * backward_sign(joints[a].axis, "l" if side == 0 else "r")
+            out[:, a] = SWING * np.cos(phi) * backward_sign(joints[a].axis, lr)
         else:
-            out[:, a] = LIFT * np.maximum(0.0, np.sin(phi))
+            out[:, a] = LIFT * np.maximum(0.0, np.sin(phi)) * outward_sign(joints[a].axis, lr)
     return out
 
 
 def gait_trot(body: Body, control_steps: int) -> np.ndarray:
-    """Diagonal legs in phase (a tripod on the hexapod): ``morphdev.testing.gaits.trot``."""
-    return trot(body, control_steps, period=PERIOD, swing=SWING, lift=LIFT)
+    """Diagonal legs in phase (a tripod on the hexapod): the phases of
+    ``morphdev.testing.gaits.trot``, which it equals wherever a positive lift is outward on
+    both sides (the compact layout)."""
+    return phased_gait(body, control_steps, lambda pair, side, pairs: math.pi * ((pair + side) % 2))
 
 
 def gait_wave(body: Body, control_steps: int) -> np.ndarray:
@@ -175,6 +196,7 @@ def measure(sims: dict, morphs: dict[str, tuple[str, dict]], stages: Iterable[fl
     """Run every gait on every engine, morphology and stage; one ``simulate_batch`` (all the
     gaits as one batch, one thread) per engine, morphology and stage."""
     episode = episode or EpisodeConfig()
+    scoring = replace(episode, fitness="forward")
     gaits = list(gaits)
     rows: list[Row] = []
     for option, (kind_name, section) in morphs.items():
@@ -185,7 +207,7 @@ def measure(sims: dict, morphs: dict[str, tuple[str, dict]], stages: Iterable[fl
             for engine, sim in sims.items():
                 t0 = time.perf_counter()
                 raw = sim.simulate_batch(body, targets, threads=1)
-                fit, bad = fitness_from(raw.front_start, raw.front_end, raw.unstable, episode)
+                fit, bad = fitness_from(raw.front_start, raw.front_end, raw.unstable, scoring)
                 lateral = np.asarray(raw.front_end, float)[:, 1] - np.asarray(raw.front_start, float)[:, 1]
                 version = str(sim.engine_version())
                 for i, gait in enumerate(gaits):
