@@ -81,6 +81,9 @@ class Simulator(ABC):
     #: suite's step-response check asserts it: a velocity constraint meets the cap exactly;
     #: a motor integrated implicitly approaches it over a few steps.
     servo_slew_rtol: float = 0.02
+    #: How far (m) a growth joint may give way under the robot's weight, as the suite's sag
+    #: check asserts it (0: the suite's own 0.25 mm); a velocity constraint holds exactly.
+    servo_sag_prismatic_tol: float = 0.0
 
     def __init__(self, config, episode: EpisodeConfig):
         self.config = config

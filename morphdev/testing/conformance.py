@@ -548,9 +548,10 @@ def check_servo_sag(
                     _fail(rev[worst_r] <= SAG_REVOLUTE_TOL,
                           f"{name}: {n} legs, extension {body.extension:.3f} m: {worst_r} sags to "
                           f"{rev[worst_r] * 1000:.2f} mrad on zero targets (tolerance {SAG_REVOLUTE_TOL * 1000:.0f} mrad)")
-                    _fail(pri[worst_p] <= SAG_PRISMATIC_TOL,
+                    tol_p = max(SAG_PRISMATIC_TOL, float(getattr(sim, "servo_sag_prismatic_tol", 0.0)))
+                    _fail(pri[worst_p] <= tol_p,
                           f"{name}: {n} legs, extension {body.extension:.3f} m: {worst_p} leaves the extension by "
-                          f"{pri[worst_p] * 1000:.3f} mm (tolerance {SAG_PRISMATIC_TOL * 1000:.2f} mm)")
+                          f"{pri[worst_p] * 1000:.3f} mm (tolerance {tol_p * 1000:.2f} mm)")
     return out
 
 

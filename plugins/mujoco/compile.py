@@ -20,8 +20,10 @@ Servos (``config.servo``):
   capped force explicitly, which overshoots the commanded velocity if k > I / dt (a servo
   much stiffer than its load chatters between +-cap). So c trades the sag under load
   (the load / (k P / dt)) against that chatter; ODE solves the motor as a constraint and
-  has neither. Growth joints hold one target for the whole episode, their cap binds only
-  on impacts, so they get a far stiffer c (``vrep_growth_stiffness``).
+  has neither. Growth joints carry the robot's weight and hold one target all episode:
+  ``vrep_growth_stiffness`` (10) keeps them within ~1.3 mm standing and below their 50 N cap
+  while walking; a far stiffer c (100) sags less standing but sits at the cap and
+  chatters under a walking robot's impacts, its legs giving way by up to 25 mm.
 - ``pd``: a position servo kp e - kv qdot capped at ``max_effort`` (morphdev's earlier servo).
 
 One compiled model serves every body of the same structure: :func:`~.model.pose` writes a

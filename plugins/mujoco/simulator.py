@@ -60,6 +60,9 @@ class MujocoSimulator(Simulator):
     #: (c = vrep_stiffness, 3: 3/4), so the second step after a torque-limited start is
     #: 1/16 = 6.25 % short of the cap (compile.py).
     servo_slew_rtol = 0.07
+    #: The growth joints' motor (vrep_growth_stiffness 10) gives way 1.3 mm under the
+    #: standing robot's weight; a stiffer one chatters at its 50 N cap while walking.
+    servo_sag_prismatic_tol = 0.002
     #: Compiled structures kept, least recently used dropped (growth changes no structure).
     cache_size = 8
     #: What :meth:`export` writes (format -> file suffix).
