@@ -11,6 +11,7 @@ import csv
 import hashlib
 import json
 import random
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -160,3 +161,48 @@ def _check_history(path: Path) -> None:
 
 def describe(data: Any) -> str:
     return f"generation {data['generation']}"
+
+
+_FINGERPRINT = re.compile(r'"fingerprint":\s*"([0-9a-f]+)"')
+
+
+def find_unfinished(root: Path, depth: int, fp: str, generations: int) -> tuple[Path, dict] | None:
+    """The newest run directory ``depth`` levels under ``root`` that the same command continues.
+
+    That is one whose checkpoint has fingerprint ``fp`` (the same config), whose own config
+    asked for the same ``generations``, whose learner state can be restored, and that is not
+    finished: its last checkpoint is newer than its summary.json, or it has none. Newest is
+    by the checkpoint's time. Directories that cannot be read are not this command's: skipped.
+    Returns the directory and its checkpoint, or None.
+    """
+    found = []
+    for run in Path(root).glob("/".join(["*"] * depth)):
+        ckpt, summary = run / FILE, run / "summary.json"
+        try:
+            mtime = ckpt.stat().st_mtime
+            if summary.exists() and summary.stat().st_mtime >= mtime:
+                continue  # finished, and not continued since
+            with open(ckpt) as fh:  # the fingerprint is near the start: no need to parse a big file
+                head = _FINGERPRINT.search(fh.read(512))
+            if head is None or head.group(1) != fp or _configured_generations(run) != generations:
+                continue
+            data = load(run)
+        except (OSError, ValueError, ConfigError):
+            continue
+        if data is not None and data["fingerprint"] == fp and data["learner"] is not None:
+            found.append((mtime, run, data))
+    if not found:
+        return None
+    _, run, data = max(found, key=lambda item: item[0])
+    return run, data
+
+
+def _configured_generations(run: Path) -> int | None:
+    """``generations`` of the run's saved config (``.hydra/config.yaml``), None if unreadable."""
+    import yaml
+
+    try:
+        saved = yaml.safe_load((run / ".hydra" / "config.yaml").read_text())
+    except (OSError, yaml.YAMLError):
+        return None
+    return saved.get("generations") if isinstance(saved, dict) else None

@@ -8,6 +8,7 @@ section into its dataclass with OmegaConf (types) and then checks the ranges, ra
 from __future__ import annotations
 
 import dataclasses
+import difflib
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -19,6 +20,39 @@ from .episode import FITNESSES, EpisodeConfig
 
 class ConfigError(ValueError):
     """A bad config value; ``str(err)`` is the one line shown to the user."""
+
+
+class FixedValue(ConfigError):
+    """A key the chosen option fixes (a range with ``ge == le``): it cannot be set to ``value``.
+
+    The command line turns it into advice naming the options where the key can be set.
+    """
+
+    def __init__(self, key: str, value: Any, fixed: Any, help: str = ""):
+        self.key, self.value, self.fixed, self.help = key, value, fixed, help
+        super().__init__(f"{key}={value}: this option fixes it at {fixed}" + (f" ({help})" if help else ""))
+
+
+# EpisodeConfig (morphdev/episode.py) documents its fields in comments; --help shows these.
+EPISODE_HELP = {
+    "control_steps": "control steps per episode (the controller sets new targets at each)",
+    "control_dt": "seconds per control step (a whole multiple of physics_dt)",
+    "physics_dt": "physics step (s)",
+    "input_amplitude": "amplitude A of the sine input A sin(f t)",
+    "input_frequency": "frequency f of the sine input",
+    "input_time": "step: t is the control-step index (the authors' code); seconds: t in seconds",
+    "bias": "the constant second input",
+    "fitness": "head_x: the head's final x (m, its start included); forward: +x displacement (m); "
+               "distance: horizontal distance (m)",
+    "unstable_fitness": "fitness of an episode whose physics blew up (below any reachable score)",
+    "max_travel": "a body farther than this from its start (m) counts as blown up",
+}
+
+
+def close_match(name: str, candidates) -> str | None:
+    """The candidate most like ``name`` (a likely typo), or None."""
+    found = difflib.get_close_matches(name, list(candidates), n=1, cutoff=0.6)
+    return found[0] if found else None
 
 
 def bounded(default: Any, *, ge=None, gt=None, le=None, lt=None, choices=None, help: str = ""):
@@ -34,6 +68,8 @@ def bounded(default: Any, *, ge=None, gt=None, le=None, lt=None, choices=None, h
 
 def _check_value(key: str, value: Any, meta: dict) -> None:
     items = value if isinstance(value, (list, tuple)) else [value]
+    if meta.get("ge") is not None and meta.get("ge") == meta.get("le") and any(v != meta["ge"] for v in items):
+        raise FixedValue(key, value, meta["ge"], meta.get("help", ""))
     for v in items:
         if meta.get("choices") is not None and v not in meta["choices"]:
             allowed = ", ".join(map(str, meta["choices"]))
@@ -87,18 +123,56 @@ def validate_section(schema: type, section: Any, prefix: str) -> Any:
         merged = OmegaConf.merge(base, section or {})
         obj = OmegaConf.to_object(merged)
     except OmegaConfBaseException as err:
-        raise ConfigError(_omegaconf_line(err, prefix)) from None
+        raise ConfigError(_omegaconf_line(err, prefix, schema)) from None
     check_ranges(obj, prefix)
     return obj
 
 
-def _omegaconf_line(err: OmegaConfBaseException, prefix: str) -> str:
+def schema_keys(schema: type, prefix: str = "") -> list[str]:
+    """Every key of a schema dataclass, dotted, nested dataclasses included."""
+    keys = []
+    for f in dataclasses.fields(schema):
+        key = f"{prefix}.{f.name}" if prefix else f.name
+        default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+        keys.extend(schema_keys(type(default), key) if dataclasses.is_dataclass(default) else [key])
+    return keys
+
+
+def _omegaconf_line(err: OmegaConfBaseException, prefix: str, schema: type) -> str:
     key = getattr(err, "full_key", None) or ""
     full = f"{prefix}.{key}" if prefix and key else (key or prefix)
     msg = str(err).splitlines()[0]
     if "not in struct" in msg or "Key '" in msg and "not" in msg:
-        return f"{full}: unknown key ({msg})"
+        known = schema_keys(schema, prefix)
+        guess = close_match(full, known)
+        hint = f"did you mean {guess}?" if guess else f"known: {', '.join(k.removeprefix(prefix + '.') for k in known)}"
+        return f"{full}: unknown key; {hint}"
     return f"{full}: {msg}"
+
+
+def key_help(schema: type, prefix: str = "", values: Any = None) -> list[tuple[str, Any, str, str]]:
+    """``(key, value, allowed, help)`` for every key of ``schema``; ``values`` (an instance)
+    gives the current values, else the defaults. Nested dataclasses are listed key by key."""
+    rows = []
+    for f in dataclasses.fields(schema):
+        key = f"{prefix}.{f.name}" if prefix else f.name
+        if values is not None:
+            value = getattr(values, f.name)
+        else:
+            value = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+        if dataclasses.is_dataclass(value):
+            rows.extend(key_help(type(value), key, value))
+            continue
+        meta = f.metadata or {}
+        text = meta.get("help") or (EPISODE_HELP.get(f.name, "") if prefix == "episode" else "")
+        if meta.get("choices") is not None:
+            allowed = ", ".join(map(str, meta["choices"]))
+        elif meta.get("ge") is not None and meta.get("ge") == meta.get("le"):
+            allowed = "fixed"
+        else:
+            allowed = _range_text(meta)
+        rows.append((key, value, allowed, text))
+    return rows
 
 
 @dataclass
@@ -108,7 +182,7 @@ class RunConfig:
     generations: int = bounded(300, ge=1, help="generations to run")
     seed: int = bounded(0, ge=0, help="seed of every random generator of the run")
     episode: EpisodeConfig = field(default_factory=EpisodeConfig)
-    progress: bool = bounded(True, help="print one line per generation")
+    progress: bool = bounded(True, help="show the progress: a bar on a terminal, else one line per generation")
 
     def check(self, prefix: str) -> None:
         ep = self.episode

@@ -15,7 +15,6 @@ import dataclasses
 import platform
 import random
 import signal
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +29,7 @@ from .evaluator import SimulatorSpec
 from .registry import get_plugin_manager, get_registry
 from . import checkpoint
 from .cli import EXIT_WRITE_FAILED, Stopped, exit_code, stop_reason
+from .progress import Progress, done_text
 from .rundir import RunDir, WriteFailed, history_fields, locked, read_json
 
 GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
@@ -83,20 +83,33 @@ def plan(cfg: DictConfig) -> Plan:
     return Plan(run=run, names=names, configs=configs)
 
 
-def _versions(spec: SimulatorSpec, learner) -> dict:
-    """Versions for summary.json (the simulator object is cheap: it compiles models lazily)."""
+def _versions(spec: SimulatorSpec, learner, learner_name: str) -> dict:
+    """Versions for summary.json, one format: library name -> version.
+
+    Plugins report ``"4.0.1"``, ``"pybullet 3.2.7"`` or ``"cma 4.0, torch 2.5"``; a bare version
+    is named after the plugin (the simulator object is cheap: it compiles models lazily).
+    """
     simulator = spec.build()
     try:
         engine = simulator.engine_version()
     finally:
         simulator.close()
-    return {
-        "morphdev": __version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "engine": engine,
-        "learner_library": learner.library_version(),
-    }
+    versions = {"morphdev": __version__, "python": platform.python_version(), "numpy": np.__version__}
+    versions.update(_named_versions(engine, spec.name))
+    versions.update(_named_versions(learner.library_version(), learner_name))
+    return versions
+
+
+def _named_versions(text: str, default_name: str) -> dict:
+    """``"cma 4.0, torch 2.5"`` -> ``{"cma": "4.0", "torch": "2.5"}``; ``"4.0.1"`` -> ``{default_name: "4.0.1"}``."""
+    out = {}
+    for part in str(text).split(","):
+        words = part.split()
+        if len(words) == 2:
+            out[words[0]] = words[1]
+        elif len(words) == 1 and words[0] not in ("none", "unknown"):
+            out[default_name] = words[0]
+    return out
 
 
 def seed_everything(seed: int) -> None:
@@ -105,11 +118,14 @@ def seed_everything(seed: int) -> None:
     np.random.seed(seed % 2**32)
 
 
-def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: dict | None = None) -> dict:
+def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: dict | None = None, *,
+                   label: str = "", bar: bool | None = None) -> dict:
     """Run the plan's generations in ``run_dir``; return the summary.
 
     ``config`` is the composed config (its fingerprint guards resume); ``options`` the config
-    group choices (``morph: quadruped``), stored in summary.json for readers.
+    group choices (``morph: quadruped``), stored in best.json and summary.json for readers.
+    ``label`` prefixes the console lines and ``bar`` forces the progress bar on or off
+    (:class:`~morphdev.progress.Progress`; by default a bar on a terminal).
 
     If ``run_dir`` holds a checkpoint of the same config, the run continues after its last
     finished generation (bit-identically); a finished run is left as it is. The directory is
@@ -120,15 +136,26 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
     """
     out = RunDir(run_dir)
     with locked(out.path):
-        return _run(p, out, config, options)
+        fp = checkpoint.fingerprint(config or {})
+        saved = checkpoint.inspect(out.path, fp)
+        first = saved["generation"] + 1 if saved is not None else 0
+        report = Progress(p.run.generations, min(first, p.run.generations), enabled=p.run.progress,
+                          bar=bar, label=label)
+        try:
+            summary = _run(p, out, fp, saved, dict(options or {}), report)
+            report.end_bar()
+            if p.run.progress:
+                report.note(done_text(summary, out.path))
+            return summary
+        finally:
+            report.close()
 
 
-def _run(p: Plan, out: RunDir, config: dict | None, options: dict | None) -> dict:
-    fp = checkpoint.fingerprint(config or {})
-    saved = checkpoint.inspect(out.path, fp)
+def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, report: Progress) -> dict:
     if saved is not None:
         if saved["generation"] >= p.run.generations - 1 and (out.path / "summary.json").exists():
-            print(f"morphdev: run in {out.path} already finished ({saved['generation'] + 1} generations); nothing to do")
+            report.note(f"morphdev: run in {out.path} already finished ({saved['generation'] + 1} generations); "
+                        "nothing to do")
             return _read_summary(out.path / "summary.json")
         if saved["learner"] is None:
             raise ConfigError(f"resume: learner {p.names['learner']} cannot restore its state; start a new run directory")
@@ -136,26 +163,31 @@ def _run(p: Plan, out: RunDir, config: dict | None, options: dict | None) -> dic
     seed_everything(p.run.seed)  # before the parts: learners may draw while they start
     hook = get_plugin_manager().hook
     rows: list[dict] = []
-    evaluations, best_ever, first = 0, -np.inf, 0
+    evaluations, best_ever, first, wall_before = 0, -np.inf, 0, 0.0
     best_record = None
     last_saved = saved["generation"] if saved is not None else -1
     evaluator = recorder = None
     try:
         morphology, growth, learner, evaluator, recorder = build_parts(p, out.path)
+        describe = _description(p, options, growth)
         if saved is not None:
             learner.load_state(saved["learner"])
             checkpoint.set_rng_state(saved["rng"])
             rows, evaluations, best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
-            best_record = saved.get("best")
+            best_record, wall_before = saved.get("best"), float(saved.get("wall_s", 0.0))
             first = saved["generation"] + 1
-            print(f"morphdev: resuming {out.path} after generation {saved['generation']}", flush=True)
+            report.note(f"morphdev: resuming {out.path} after generation {saved['generation']}")
             if best_record is not None and not (out.path / "best.json").exists():
                 out.write_best(best_record)  # moved away (or lost): the checkpoint holds it
             for row in rows if recorder else ():
                 recorder.generation(row)
+        note = growth_note(growth, p.run.generations, describe["growth"])
+        if note:
+            report.note(note)
         fields = history_fields(learner.history_columns)
         out.write_history(rows, fields)  # the header (and, on resume, the checkpoint's rows)
         started = time.perf_counter()
+        report.start()
         for g in range(first, p.run.generations):
             t0 = time.perf_counter()
             stage = float(growth.stage(g))
@@ -165,15 +197,15 @@ def _run(p: Plan, out: RunDir, config: dict | None, options: dict | None) -> dic
             learner.tell(result.fitness)
             fit = result.fitness
             evaluations += len(fit)
+            grown = float(morphology.growth_quantity(stage))
             if fit.max() > best_ever:
                 best_ever = float(fit.max())
                 best_record = {
                     "learner": p.names["learner"], "fitness": best_ever, "generation": g, "stage": stage,
-                    "morph": p.names["morph"], "sim": p.names["sim"], "controller": learner.best(),
+                    "leg_length_m": grown, **describe["best"], "sim": p.names["sim"], "controller": learner.best(),
                 }
                 out.write_best(best_record)
-            row = history_row(g, stage, morphology.growth_quantity(stage), result, best_ever, evaluations,
-                              time.perf_counter() - t0)
+            row = history_row(g, stage, grown, result, best_ever, evaluations, time.perf_counter() - t0)
             row.update(learner_values(learner))
             rows.append(row)
             # The checkpoint is the commit point: whatever was written before it (best.json,
@@ -184,6 +216,7 @@ def _run(p: Plan, out: RunDir, config: dict | None, options: dict | None) -> dic
                     "fingerprint": fp, "generation": g, "learner": _learner_state(learner),
                     "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations,
                     "best_ever": best_ever, "best": best_record,
+                    "wall_s": round(wall_before + time.perf_counter() - started, 3),
                 })
             except WriteFailed:
                 with contextlib.suppress(OSError):
@@ -192,25 +225,28 @@ def _run(p: Plan, out: RunDir, config: dict | None, options: dict | None) -> dic
             last_saved = g
             if recorder is not None:
                 _record(recorder, evaluator, body, result, row, g == p.run.generations - 1)
-            if p.run.progress:
-                print(progress_line(row, p.run.generations), flush=True)
+            report.generation(row)
             hook.morphdev_generation_end(generation=g, record=row, run_dir=str(out.path))
+        last = rows[-1]
         summary = {
-            "final_best": rows[-1]["best"], "best_ever": best_ever, "generations": len(rows),
+            "final_best": last["best"], "best_ever": best_ever, "generations": len(rows),
             "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
-            "wall_s": round(time.perf_counter() - started, 3), "names": p.names, "options": dict(options or {}),
-            "versions": _versions(evaluator.spec, learner),
+            "wall_s": round(wall_before + time.perf_counter() - started, 3),
+            "final_stage": last["stage"], "final_leg_length_m": last["leg_length_m"],
+            **describe["summary"], "versions": _versions(evaluator.spec, learner, p.names["learner"]),
         }
         out.write_summary(summary)
     except KeyboardInterrupt as stop:
         _quiet_stop()
+        report.end_bar()  # the bar's line ends before the message
         lead = "" if isinstance(stop, Stopped) else "\n"  # after the terminal's ^C
-        print(f"{lead}morphdev: {stop_reason(stop)}; {_saved_text(last_saved, out.path)}", file=sys.stderr, flush=True)
+        report.note(f"{lead}morphdev: {stop_reason(stop)}; {_saved_text(last_saved, out.path)}", error=True)
         raise SystemExit(exit_code(stop)) from None
     except WriteFailed as err:
         _quiet_stop()
-        print(f"morphdev: error: {err}; {_saved_text(last_saved, out.path)} once there is room again",
-              file=sys.stderr, flush=True)
+        report.end_bar()
+        report.note(f"morphdev: error: {err}; {_saved_text(last_saved, out.path)} once there is room again",
+                    error=True)
         raise SystemExit(EXIT_WRITE_FAILED) from None
     finally:
         if recorder is not None:
@@ -218,6 +254,44 @@ def _run(p: Plan, out: RunDir, config: dict | None, options: dict | None) -> dic
         if evaluator is not None:
             evaluator.close()
     return summary
+
+
+def _description(p: Plan, options: dict, growth) -> dict:
+    """What a reader of best.json and summary.json needs to know the run without its config.
+
+    ``options`` (the config group choices, ``morph: octopod``) and ``names`` (the registered
+    plugin building each part, ``morph: legged``) get the same groups in the same order.
+    """
+    groups = [g for g in (*GROUPS, "record") if g in p.names]
+    chosen = {g: options.get(g, p.names[g]) for g in groups}
+    morph_cfg = p.configs["morph"]
+    body = {"morph": chosen["morph"], "morph_plugin": p.names["morph"]}
+    if getattr(morph_cfg, "legs", None) is not None:
+        body["legs"] = morph_cfg.legs
+    if getattr(morph_cfg, "grows", None) is not None:
+        body["grows"] = morph_cfg.grows
+    schedule = dataclasses.asdict(p.configs["growth"]) if dataclasses.is_dataclass(p.configs["growth"]) else {}
+    grow = {"option": chosen["growth"], **schedule, "ends_at": int(growth.ends_at())}
+    summary = {**body, "growth": grow, "options": chosen, "names": {g: p.names[g] for g in groups}}
+    if "experiment" in options:
+        summary["experiment"] = options["experiment"]
+    return {"best": {**body, "growth": grow}, "summary": summary, "growth": grow}
+
+
+def growth_note(growth, generations: int, grow: dict) -> str:
+    """One line when the run ends before its growth does (empty otherwise)."""
+    last = float(growth.stage(generations - 1))
+    if last >= 1.0:
+        return ""
+    keys = ", ".join(f"{k}={v}" for k, v in grow.items() if k not in ("option", "ends_at"))
+    ends = grow["ends_at"]
+    schedule = f"growth={grow['option']}" + (f" ({keys})" if keys else "")
+    stops = f"the body stops at stage {last:.3f}"
+    if ends <= generations - 1:  # a schedule that does not say when it ends (ends_at's default 0)
+        return (f"morphdev: note: {schedule} has not ended by this run's last generation {generations - 1} "
+                f"(generations={generations}): {stops}")
+    return (f"morphdev: note: {schedule} ends at generation {ends}, after this run's last generation "
+            f"{generations - 1} (generations={generations}): {stops}; generations={ends + 1} or more grows it fully")
 
 
 def _saved_text(last_saved: int, path: Path) -> str:
@@ -301,13 +375,3 @@ def _learner_state(learner) -> dict | None:
         return learner.state()
     except NotImplementedError:
         return None
-
-
-def progress_line(row: dict, generations: int) -> str:
-    """One human line per generation."""
-    width = len(str(generations))
-    return (
-        f"gen {row['generation']:>{width}}/{generations}  stage {row['stage']:.3f}  "
-        f"leg {row['leg_length_m']:.4f} m  best {row['best']:+.4f}  median {row['median']:+.4f}  "
-        f"unstable {row['unstable']}  {row['wall_s']:.2f} s"
-    )

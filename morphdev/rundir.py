@@ -53,7 +53,7 @@ class RunDirBusy(Exception):
     def __init__(self, path: Path, holder: str):
         self.path, self.holder = Path(path), holder
         super().__init__(f"run directory {self.path} is in use by another morphdev process ({holder}); "
-                         "wait for it to end or stop it, or choose another hydra.run.dir")
+                         "wait for it to end or stop it, or run elsewhere (resume=new, or another hydra.run.dir)")
 
 
 def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
@@ -213,6 +213,42 @@ class RunDir:
 
     def write_summary(self, data: dict) -> None:
         write_json(self.path / "summary.json", data)
+
+
+def finished(run: Path) -> bool:
+    """A run directory whose summary.json is at least as new as its checkpoint."""
+    try:
+        return (run / "summary.json").stat().st_mtime >= (run / "checkpoint.json").stat().st_mtime
+    except OSError:
+        return False
+
+
+def find_unfinished_sweep(root: Path, depth: int, task: list[str], jobs: int) -> tuple[Path, int] | None:
+    """The newest sweep directory ``depth`` levels under ``root`` that the same sweep continues.
+
+    That is one whose ``multirun.yaml`` (Hydra's record of the sweep) has the same task
+    overrides ``task`` and in which not all ``jobs`` job directories (``0`` .. ``jobs - 1``,
+    Hydra's default subdirectories) are finished. Newest is by multirun.yaml's time.
+    Returns the directory and how many of its jobs are finished, or None.
+    """
+    import yaml
+
+    found = []
+    for sweep in Path(root).glob("/".join(["*"] * depth)):
+        record = sweep / "multirun.yaml"
+        try:
+            mtime = record.stat().st_mtime
+            saved = yaml.safe_load(record.read_text())
+            same = saved["hydra"]["overrides"]["task"] == task
+        except (OSError, yaml.YAMLError, KeyError, TypeError):
+            continue
+        done = sum(finished(sweep / str(i)) for i in range(jobs))
+        if same and done < jobs:
+            found.append((mtime, sweep, done))
+    if not found:
+        return None
+    _, sweep, done = max(found, key=lambda item: item[0])
+    return sweep, done
 
 
 def _cells(row: dict, fields: Sequence[str]) -> dict:

@@ -29,8 +29,26 @@ def test_tiny_run_writes_the_run_files(cli, tmp_path):
     assert best["controller"]
     summary = json.loads((run / "summary.json").read_text())
     assert summary["seed"] == 0 and summary["final_best"] == float(rows[-1]["best"])
-    assert {"morphdev", "engine", "learner_library"} <= set(summary["versions"])
     assert (run / ".hydra" / "config.yaml").exists()
+
+
+def test_outputs_name_the_options_and_the_body(cli, tmp_path):
+    run = tmp_path / "run"
+    out = cli("morph=octopod", "growth.until=2", *TINY, f"hydra.run.dir={run}")
+    assert out.returncode == 0, out.stderr
+    best = json.loads((run / "best.json").read_text())
+    assert (best["morph"], best["morph_plugin"], best["legs"]) == ("octopod", "legged", 8)
+    assert best["growth"] == {"option": "linear", "until": 2, "ends_at": 2}
+    assert best["leg_length_m"] == pytest.approx(0.10 + 0.075 * best["stage"])
+    summary = json.loads((run / "summary.json").read_text())
+    assert (summary["morph"], summary["legs"], summary["growth"]["option"]) == ("octopod", 8, "linear")
+    assert summary["options"]["morph"] == "octopod" and summary["names"]["morph"] == "legged"
+    assert list(summary["options"]) == list(summary["names"])  # the same groups, in the same order
+    assert (summary["final_stage"], summary["final_leg_length_m"]) == (1.0, pytest.approx(0.175))
+    # One version format: library -> version, every value a bare version number.
+    versions = summary["versions"]
+    assert {"morphdev", "python", "numpy", "mujoco", "neat"} <= set(versions)
+    assert all(v[:1].isdigit() and " " not in v for v in versions.values()), versions
 
 
 def test_octopod_command_of_the_issue(cli, tmp_path):
@@ -63,6 +81,55 @@ def test_help_shows_groups_and_options(cli):
     for word in ("sim:", "morph:", "growth:", "learner:", "evaluator:", "quadruped", "octopod", "mujoco", "neat"):
         assert word in out.stdout, word
 
+
+def test_help_lists_every_key_with_its_range_and_meaning(cli):
+    out = cli("--help")
+    lines = {line.split()[0]: line for line in out.stdout.splitlines() if line.startswith("  ") and "=" in line}
+    assert "(>= 2)" in lines["learner.population=50"] and "genomes per generation" in lines["learner.population=50"]
+    assert "generation at which the body is fully grown" in lines["growth.until=60"]
+    assert "physics step (s)" in lines["episode.physics_dt=0.005"]
+    assert "(N m)" in lines["morph.max_torque=2.5"]
+    other = cli("growth=sigmoid", "learner=cmaes", "--help")  # the keys of the options chosen
+    assert other.returncode == 0, other.stderr
+    assert "  growth.center=60.0" in other.stdout and "  growth.until=" not in other.stdout
+    assert "  learner.sigma=" in other.stdout
+
+
+def test_cfg_job_validates_the_config(cli):
+    ok = cli("--cfg", "job", "generations=5")
+    assert ok.returncode == 0 and "generations: 5" in ok.stdout, ok.stderr
+    bad = cli("--cfg", "job", "generations=0")
+    assert bad.returncode == 2 and bad.stdout == ""
+    assert bad.stderr.strip() == "morphdev: error: generations=0: must be >= 1"
+
+
+@pytest.mark.parametrize("override,line", [
+    ("learner.populaton=10", "learner.populaton=10: learner=neat has no key 'populaton'; did you mean learner.population?"),
+    ("generation=5", "generation=5: the top level has no key 'generation'; did you mean generations?"),
+    ("lerner.population=5", "lerner.population=5: the top level has no key 'lerner'; did you mean learner.population?"),
+    ("+learner.populaton=10", "learner.populaton: unknown key; did you mean learner.population?"),
+])
+def test_an_unknown_key_names_its_closest_match(cli, override, line):
+    out = cli(override)
+    assert out.returncode == 2 and out.stderr.strip() == f"morphdev: error: {line}"
+
+
+def test_a_key_the_option_fixes_points_to_the_options_that_have_it(cli):
+    out = cli("growth=none", "growth.until=60")
+    assert out.returncode == 2
+    assert out.stderr.strip() == ("morphdev: error: growth.until=60: growth=none has no until to set (always 0: no "
+                                  "development); use growth=linear growth.until=60 (or growth=onset)")
+
+
+def test_growth_that_outlasts_the_run_is_a_one_line_note(cli, tmp_path):
+    out = cli("morph=octopod", "growth.until=100", *TINY, f"hydra.run.dir={tmp_path / 'run'}")
+    assert out.returncode == 0, out.stderr
+    notes = [line for line in out.stdout.splitlines() if "note:" in line]
+    assert notes == ["morphdev: note: growth=linear (until=100) ends at generation 100, after this run's last "
+                     "generation 2 (generations=3): the body stops at stage 0.020; generations=101 or more grows "
+                     "it fully"]
+    full = cli(*TINY, "growth.until=2", f"hydra.run.dir={tmp_path / 'full'}")
+    assert "note:" not in full.stdout
 
 @pytest.mark.parametrize("override,key", [
     ("sim=nosuchengine", "sim=nosuchengine"),

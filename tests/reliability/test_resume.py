@@ -29,10 +29,13 @@ def start(args, cwd, **popen):
 
 
 def wait_for_generation(proc, k):
-    """Read progress lines until generation k is reported."""
+    """Read progress lines until generation k (0-based, as in history.csv) is reported.
+
+    The lines count finished generations: ``gen 3/8`` follows generation 2.
+    """
     for line in proc.stdout:
         words = line.split()
-        if words[:1] == ["gen"] and words[1].startswith(f"{k}/"):
+        if words[:1] == ["gen"] and words[1].startswith(f"{k + 1}/"):
             return
     raise AssertionError(f"run ended before generation {k}: {proc.stderr.read()[-2000:]}")
 
