@@ -45,6 +45,8 @@ def test_a_trot_file_scores_what_the_simulator_scores_in_any_column_order(tmp_pa
     ("wrong_robot", "unknown ['leg2l_swing'"),
     ("short", "10 rows, the episode has 30 control steps"),
     ("text", "every row needs 8 numbers"),
+    ("nan", "finite numbers"),
+    ("empty", "empty; it needs a header row"),
 ])
 def test_bad_target_files_are_refused_in_one_line(tmp_path, case, message):
     body = get_registry().build("morphology", "legged", {"legs": 4}).body(1.0)
@@ -55,9 +57,13 @@ def test_bad_target_files_are_refused_in_one_line(tmp_path, case, message):
         rows = np.zeros((30, 9)).tolist()
     elif case == "short":
         rows = rows[:10]
-    else:
+    elif case == "nan":
+        rows[3][2] = "nan"
+    elif case == "text":
         rows[3][2] = "fast"
     write(tmp_path / "gait.csv", names, rows)
+    if case == "empty":
+        (tmp_path / "gait.csv").write_text("")
     out = cli("--targets", tmp_path / "gait.csv")
     assert out.returncode == 2
     assert message in out.stderr and len(out.stderr.strip().splitlines()) == 1

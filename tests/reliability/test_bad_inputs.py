@@ -52,6 +52,24 @@ CASES = [
     (["learner=cmaes", "learner.sigma=0"], "learner.sigma=0"),
     (["sim=pybullet", "sim.nosuchkey=1"], "nosuchkey"),
     (["record.every=0"], "record.every=0"),
+    # the fidelity keys: servo law, layout, inertia, fitness, the scenes' numbers
+    (["sim.servo=ode"], "sim.servo=ode"),
+    (["sim=pybullet", "sim.servo=ode"], "sim.servo=ode"),
+    (["sim=dart", "sim.servo=ode"], "sim.servo=ode"),
+    (["sim.servo_p=0"], "sim.servo_p=0"),
+    (["sim.servo_p=1.5"], "sim.servo_p=1.5"),
+    (["sim.vrep_stiffness=0"], "sim.vrep_stiffness=0"),
+    (["sim.vrep_growth_stiffness=-1"], "sim.vrep_growth_stiffness=-1"),
+    (["sim.limit_timeconst=0"], "sim.limit_timeconst=0"),
+    (["morph.layout=spiral"], "morph.layout=spiral"),
+    (["morph.inertia=heavy"], "morph.inertia=heavy"),
+    (["episode.fitness=head_y"], "episode.fitness=head_y"),
+    (["morph.pair_x=[0.1]"], "morph.pair_x"),
+    (["morph.head_size=[0.02,0.02]"], "morph.head_size"),
+    (["morph.inertia_coxa=[0.001,-0.003,0.005]"], "morph.inertia_coxa"),
+    (["morph.max_velocity=0"], "morph.max_velocity=0"),
+    (["morph.joint_limit_deg=270"], "morph.joint_limit_deg=270"),
+    (["morph.hip_y=-0.086"], "morph.hip_y=-0.086"),
 ]
 
 
