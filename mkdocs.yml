@@ -22,6 +22,7 @@ nav:
   - Getting started: getting-started.md
   - Watching gaits: watching.md
   - Concepts: concepts.md
+  - Reliability: reliability.md
   - Configuration: configuration.md
   - Writing plugins: plugins.md
   - The legged robots: morphology.md
