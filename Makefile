@@ -1,5 +1,8 @@
 # Two commands for users: `make run` (the paper's default experiment) and `make test`.
 # Both create .venv if missing and install the project; both are idempotent.
+# `make cluster-test` runs the tests on real cluster engines (root, Debian: it installs
+# slurm-wlm and munge, starts a SLURM queue on localhost and stops it afterwards; the tests
+# start their own Ray nodes). docs/cluster.md describes them.
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -7,7 +10,7 @@ PY := $(VENV)/bin/python
 TORCH := torch==2.13.0
 ARGS ?=
 
-.PHONY: run test docs bench clean
+.PHONY: run test cluster-test docs bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +29,9 @@ run: $(VENV)/.installed
 
 test: $(VENV)/.installed
 	$(PY) -m pytest -q $(ARGS)
+
+cluster-test: $(VENV)/.installed
+	tests/cluster/run.sh $(PY) $(ARGS)
 
 clean:
 	rm -rf build dist *.egg-info outputs multirun .pytest_cache

@@ -30,4 +30,5 @@ nav:
   - Learners: learners.md
   - Evaluators and speed: evaluators.md
   - Reproducing the paper: study.md
+  - On a cluster: cluster.md
   - The authors' setup: paper-setup.md

@@ -10,10 +10,13 @@
 # numbers); timeout_min: 60 leaves a wide margin on a slower node. Near the limit SLURM
 # signals (signal_delay_s before it); submitit requeues the job (up to max_num_timeout
 # times) and the run resumes from its checkpoint.json, losing at most one generation.
+# docs/cluster.md: the whole study on a cluster; tests/cluster/test_slurm.py runs this
+# launcher on a real SLURM queue.
 defaults:
   - submitit_slurm
   - _self_
 
+name: morphdev   # the job name squeue shows (Hydra's job name here would be __main__)
 timeout_min: 60
 cpus_per_task: 1
 mem_gb: 2
