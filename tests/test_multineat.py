@@ -305,9 +305,11 @@ def test_short_mujoco_run_improves():
     ep = EpisodeConfig()
     sim = reg.build("simulator", "mujoco", {}, episode=ep)
     body = reg.build("morphology", "legged", {"legs": 4}).body(1.0)
-    learner = make(seed=0, population=10, n_outputs=body.n_controls)
+    # The authors' population: with their compatibility coefficients a small population
+    # splits into one-genome species that mostly copy themselves (docs/learners.md).
+    learner = make(seed=0, population=50, n_outputs=body.n_controls)
     best = []
-    for _ in range(8):
+    for _ in range(6):
         cand = learner.ask()
         res = sim.simulate_batch(body, body.targets_from_unit(cand.outputs(INPUTS)), threads=1)
         fit, _ = fitness_from(res.front_start, res.front_end, res.unstable, ep)
