@@ -15,7 +15,7 @@ Conventions:
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
@@ -36,6 +36,17 @@ class Joint:
     role: Literal["control", "growth"] = "control"
     #: The servo's velocity cap (rad/s or m/s); the V-REP servo law clips to it.
     max_velocity: float = float("inf")
+    #: The span of the controller's targets, if narrower than the joint's range (the
+    #: authors' joints are free to turn a whole circle; their targets stay within +-90 deg).
+    target_lower: float | None = None
+    target_upper: float | None = None
+
+    @property
+    def target_range(self) -> tuple[float, float]:
+        """(lowest, highest) target: ``target_lower``/``target_upper``, else the joint's range."""
+        lo = self.lower if self.target_lower is None else self.target_lower
+        hi = self.upper if self.target_upper is None else self.target_upper
+        return lo, hi
 
 
 @dataclass(frozen=True)
@@ -119,20 +130,39 @@ class Body:
         raise KeyError(name)
 
     def control_ranges(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper bounds of the controlled joints, as arrays."""
-        lo = np.array([j.lower for j in self.controlled], dtype=float)
-        hi = np.array([j.upper for j in self.controlled], dtype=float)
+        """Lowest and highest targets of the controlled joints (``Joint.target_range``), as arrays."""
+        lo = np.array([j.target_range[0] for j in self.controlled], dtype=float)
+        hi = np.array([j.target_range[1] for j in self.controlled], dtype=float)
         return lo, hi
 
     def targets_from_unit(self, unit: np.ndarray) -> np.ndarray:
         """Map controller outputs in [0, 1] (last axis = controlled joints) to joint targets.
 
-        o = 0 gives the lower limit, o = 1 the upper, linearly in between (the authors' code
-        maps the unsigned sigmoid onto [-90, +90] degrees this way).
+        o = 0 gives the lowest target, o = 1 the highest, linearly in between (the authors'
+        code maps the unsigned sigmoid onto [-90, +90] degrees this way).
         """
         lo, hi = self.control_ranges()
         return lo + np.clip(unit, 0.0, 1.0) * (hi - lo)
 
     def key(self) -> tuple:
-        """A hashable identity: backends cache compiled models by it."""
+        """A hashable identity of the whole body, its start state included."""
         return (self.name, self.links, self.start_height, self.extension, self.front, self.friction, self.front_x0)
+
+    def structure_key(self, *settable: str) -> tuple:
+        """A hashable identity of what a compiled model is built from: ``key()`` without the
+        start state (``start_height``, ``extension``), which a backend sets per episode.
+
+        ``settable`` names :class:`Joint` fields (``"lower"``, ``"upper"``, ``"max_effort"``)
+        that the caller writes into its compiled model itself; they are left out too, so
+        bodies differing only in them share one model.
+        """
+        unknown = set(settable) - {"lower", "upper", "max_effort"}
+        if unknown:
+            raise ValueError(f"structure_key: {sorted(unknown)} are not settable joint fields")
+        blank = dict.fromkeys(settable)
+        links = self.links
+        if blank:
+            # Every other Joint field stays in the key: replace() keeps them as they are.
+            links = tuple(link if link.joint is None else replace(link, joint=replace(link.joint, **blank))
+                          for link in links)
+        return (self.name, links, self.front, self.friction, self.front_x0)

@@ -114,7 +114,7 @@ def test_default_grows_leg_length_and_keeps_full_range_and_torque():
     for stage in (0.0, 0.5, 1.0):
         body = m.body(stage)
         assert body.extension == pytest.approx(0.075 * stage)
-        assert all((j.lower, j.upper, j.max_effort) == (-math.pi / 2, math.pi / 2, 2.5) for j in body.controlled)
+        assert all((*j.target_range, j.max_effort) == (-math.pi / 2, math.pi / 2, 2.5) for j in body.controlled)
 
 
 @pytest.mark.parametrize("stage,deg", [(0.0, 22.5), (0.5, 56.25), (1.0, 90.0), (-1.0, 22.5), (2.0, 90.0)])
@@ -126,7 +126,7 @@ def test_range_of_motion_grows_from_a_fraction_to_90_degrees(stage, deg):
         assert j.max_effort == 2.5
     # Legs stay full length; the growth joints keep their stroke.
     assert body.extension == 0.075 and m.growth_quantity(stage) == pytest.approx(0.175)
-    assert body.start_height == pytest.approx(0.05 + 0.075 + 0.001)
+    assert body.start_height == pytest.approx(0.089 + 0.075)  # the scenes: z_b = 0.089 m + e
     assert all((j.lower, j.upper) == (0.0, 0.075) for j in body.growth_joints)
     # Controller outputs map onto the grown range: o = 1 is the current upper limit.
     assert np.allclose(body.targets_from_unit(np.ones(body.n_controls)), math.radians(deg))
@@ -136,7 +136,7 @@ def test_range_of_motion_grows_from_a_fraction_to_90_degrees(stage, deg):
 def test_torque_grows_from_a_fraction_to_the_papers_cap(stage, cap):
     body = legged(grows="torque", torque_start_fraction=0.4).body(stage)
     assert all(j.max_effort == pytest.approx(cap) for j in body.controlled)
-    assert all((j.lower, j.upper) == (-math.pi / 2, math.pi / 2) for j in body.controlled)
+    assert all(j.target_range == (-math.pi / 2, math.pi / 2) for j in body.controlled)
     assert body.extension == 0.075
 
 

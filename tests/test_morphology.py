@@ -103,7 +103,9 @@ def test_every_leg_joint_anchor_axis_and_segment(legs, stage):
 def test_servo_caps_ranges_and_leg_length(legs):
     m = robot(legs)
     for joint in m.body(0.0).controlled:
-        assert (joint.lower, joint.upper) == (pytest.approx(-math.pi / 2), pytest.approx(math.pi / 2))
+        # The scenes' joints span 2 pi (free); the targets stay within +-90 degrees.
+        assert (joint.lower, joint.upper) == (pytest.approx(-math.pi), pytest.approx(math.pi))
+        assert joint.target_range == (pytest.approx(-math.pi / 2), pytest.approx(math.pi / 2))
         assert joint.max_effort == 2.5 and joint.max_velocity == pytest.approx(6.28319)
     for joint in m.body(0.0).growth_joints:
         assert joint.max_effort == 50.0 and joint.max_velocity == 10.0
@@ -140,6 +142,8 @@ def test_compact_layout_is_the_earlier_robot():
     assert body.link("leg0r_femur").joint.axis == (-1.0, 0.0, 0.0)
     assert body.start_height == pytest.approx(0.05 + 0.001)
     assert body.front == (0.15, 0.0, 0.0) and body.front_x0 == 0.15
+    for joint in body.controlled:  # the joints' range is the targets' span, as before
+        assert (joint.lower, joint.upper) == joint.target_range == (pytest.approx(-math.pi / 2), pytest.approx(math.pi / 2))
     assert m.body(1.0).start_height == pytest.approx(0.05 + 0.075 + 0.001)
 
 

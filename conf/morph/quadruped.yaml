@@ -26,6 +26,7 @@ inertia_body: [0.00025, 0.0005, 0.0075]
 inertia_coxa: [0.00113, 0.00347, 0.00547]
 inertia_segment: [0.00067, 0.00673, 0.01387]
 joint_range_deg: 90.0
+joint_limit_deg: 180.0
 max_torque: 2.5
 max_velocity: 6.28319
 max_force: 50.0

@@ -15,6 +15,7 @@ revolute_armature: 0.0
 prismatic_kp: 20000.0
 prismatic_kv: 100.0
 prismatic_armature: 0.0
+limit_timeconst: 0.01      # joint-limit solref time constant (s): stiffer than MuJoCo's 0.02
 integrator: discrete        # euler | implicit | implicitfast | rk4 | discrete
 solver_iterations: 100
 contact_timeconst: 0.02     # contact solref (MuJoCo's default)

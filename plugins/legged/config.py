@@ -57,7 +57,10 @@ class LeggedConfig:
     inertia_segment: list = bounded(
         [0.00067, 0.00673, 0.01387], gt=0.0, help="scene: femur and tibia inertia / mass (m^2)")
     # Joints and servos.
-    joint_range_deg: float = bounded(90.0, gt=0.0, le=180.0, help="revolute range +- (deg): the targets' span")
+    joint_range_deg: float = bounded(90.0, gt=0.0, le=180.0, help="revolute targets' span +- (deg)")
+    joint_limit_deg: float = bounded(
+        180.0, gt=0.0, le=180.0,
+        help="scene: revolute joints' own range +- (deg); the scenes' span 2 pi leaves them free")
     max_torque: float = bounded(2.5, gt=0.0, help="revolute servo cap (N m)")
     max_velocity: float = bounded(6.28319, gt=0.0, help="revolute servo velocity cap (rad/s)")
     max_force: float = bounded(50.0, gt=0.0, help="prismatic servo cap (N)")

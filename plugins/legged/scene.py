@@ -22,6 +22,8 @@ the body is up, so it is not built as a separate link).
 """
 from __future__ import annotations
 
+import math
+
 from morphdev.body import Joint, Link
 
 from .config import LeggedConfig
@@ -37,7 +39,14 @@ def foot_drop(c: LeggedConfig) -> float:
 
 
 def scene_links(c: LeggedConfig, rng: float, torque: float) -> list[Link]:
-    """Body and legs; legs front to back, left before right (the controller's order)."""
+    """Body and legs; legs front to back, left before right (the controller's order).
+
+    ``rng`` is the targets' span +- (rad); the joints themselves turn within
+    +-max(``joint_limit_deg``, rng) (the scenes' joints are effectively unlimited), except
+    when the range of motion is what grows: then the joints stop at the targets' span.
+    """
+    limit = rng if c.grows == "range_of_motion" else max(math.radians(c.joint_limit_deg), rng)
+    revolute = dict(target_lower=-rng, target_upper=rng, max_velocity=c.max_velocity)
     L, w, t, m = c.segment_length, c.segment_width, c.segment_thickness, c.segment_mass
     inertia = c.scene_inertia
     body_mass = c.body_mass + c.head_mass
@@ -51,13 +60,13 @@ def scene_links(c: LeggedConfig, rng: float, torque: float) -> list[Link]:
             leg = f"leg{i}{side}"
             links.append(Link(
                 f"{leg}_coxa", "body", (x, sy * c.hip_y, -c.hip_drop), (w, L, t), (0.0, sy * c.coxa_center, 0.0), m,
-                Joint(f"{leg}_swing", "revolute", (0.0, 0.0, -sy), -rng, rng, torque, max_velocity=c.max_velocity),
+                Joint(f"{leg}_swing", "revolute", (0.0, 0.0, -sy), -limit, limit, torque, **revolute),
                 inertia=coxa_inertia,
             ))
             links.append(Link(
                 f"{leg}_femur", f"{leg}_coxa", (0.0, sy * c.coxa_reach, 0.0), (w, t, L),
                 (0.0, sy * c.femur_offset, c.femur_above - L / 2), m,
-                Joint(f"{leg}_lift", "revolute", (-1.0, 0.0, 0.0), -rng, rng, torque, max_velocity=c.max_velocity),
+                Joint(f"{leg}_lift", "revolute", (-1.0, 0.0, 0.0), -limit, limit, torque, **revolute),
                 inertia=segment_inertia,
             ))
             links.append(Link(

@@ -103,6 +103,9 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
                 name=j.name,
                 type=mujoco.mjtJoint.mjJNT_HINGE if revolute else mujoco.mjtJoint.mjJNT_SLIDE,
                 axis=list(j.axis), range=[j.lower, j.upper], limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                # A stiffer limit than MuJoCo's default 0.02 s: pybullet and DART stop a joint
+                # at its range, and the scenes' robots land hard enough to pass a soft one.
+                solref_limit=[config.limit_timeconst, 1.0],
                 armature=config.revolute_armature if revolute else config.prismatic_armature,
             )
         bodies[link.name] = mj_body
@@ -131,9 +134,9 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
 
 def _target_actuator(spec: mujoco.MjSpec, j) -> mujoco.MjsActuator:
     act = spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-    # Targets outside the joint's range are clamped, as a real servo's setpoint would be.
+    # Targets outside the target range are clamped, as a real servo's setpoint would be.
     act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
-    act.ctrlrange = [j.lower, j.upper]
+    act.ctrlrange = list(j.target_range)
     return act
 
 

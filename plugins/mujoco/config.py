@@ -33,6 +33,8 @@ class MujocoConfig:
     prismatic_kp: float = bounded(20000.0, ge=0.0, help="prismatic servo stiffness (N / m)")
     prismatic_kv: float = bounded(100.0, ge=0.0, help="prismatic servo damping (N s / m)")
     prismatic_armature: float = bounded(0.0, ge=0.0, help="prismatic joint armature (kg)")
+    limit_timeconst: float = bounded(
+        0.01, gt=0.0, help="joint-limit solref time constant (s); MuJoCo's default is 0.02, its floor 2 physics steps")
     integrator: str = bounded("discrete", choices=INTEGRATORS, help="MuJoCo integrator")
     solver_iterations: int = bounded(100, ge=1, help="constraint solver iterations")
     # Contacts (robot vs ground only): soft-contact time constant and damping ratio (solref).
