@@ -5,7 +5,7 @@ name: mujoco
 servo: vrep
 servo_p: 0.1
 vrep_stiffness: 3.0          # revolute motor gain = this x the joint's effective inertia / dt
-vrep_growth_stiffness: 100.0 # prismatic (growth) motor gain, the same way
+vrep_growth_stiffness: 10.0  # prismatic (growth) motor gain, the same way
 # servo=pd: revolute position servos (the learner's joints), capped at the joint's 2.5 N m.
 revolute_kp: 5.0
 revolute_kv: 0.2

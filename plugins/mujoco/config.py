@@ -24,7 +24,7 @@ class MujocoConfig:
     vrep_stiffness: float = bounded(
         3.0, gt=0.0, help="vrep: revolute motor gain as a multiple of the joint's inertia / dt (more: less sag, more chatter at the cap)")
     vrep_growth_stiffness: float = bounded(
-        100.0, gt=0.0, help="vrep: prismatic (growth) motor gain as a multiple of the joint's inertia / dt")
+        10.0, gt=0.0, help="vrep: prismatic (growth) motor gain as a multiple of the joint's inertia / dt")
     # Revolute position servos (the learner's joints); force capped at the joint's max_effort.
     revolute_kp: float = bounded(5.0, ge=0.0, help="revolute servo stiffness (N m / rad)")
     revolute_kv: float = bounded(0.2, ge=0.0, help="revolute servo damping (N m s / rad)")
