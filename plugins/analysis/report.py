@@ -115,7 +115,7 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
     lines += [
         "## Final best fitness against the reference",
         "",
-        f"Fitness: the history column `{config.fitness}` at each run's last generation (metres along +x). "
+        f"Fitness: the history column `{config.fitness}` at each run's last generation (m, as the runs' `episode.fitness` scores it: `head_x` the head's final x, its 0.16 m start included; `forward` the front's displacement along +x). "
         "Only complete runs. Two-sided Mann-Whitney U (`scipy.stats.mannwhitneyu`, default method) of each "
         f"growth setting against the reference of the same {same}; `p_holm`: Holm-corrected over the "
         f"settings of that {same}; A12 (Vargha-Delaney) = U1 / (n1 n2) from scipy's U of the setting "
