@@ -41,19 +41,11 @@ def _known(found: dict[str, tuple[str, str]]) -> str:
 
 
 def _stage(items: list[str]) -> tuple[float, list[str]]:
-    """``stage=<x>`` (default 1) and the other overrides."""
-    stage, rest = 1.0, []
-    for item in items:
-        if item.startswith("stage="):
-            try:
-                stage = float(item.split("=", 1)[1])
-            except ValueError:
-                fail(f"{item}: stage must be a number in [0, 1]")
-            if not 0.0 <= stage <= 1.0:
-                fail(f"{item}: stage must be in [0, 1]")
-        else:
-            rest.append(item)
-    return stage, rest
+    """``stage=<x>`` (default 1) and the other overrides (replay's parser)."""
+    from .replay import _stage_and_overrides
+
+    stage, rest = _stage_and_overrides(items)
+    return (1.0 if stage is None else stage), rest
 
 
 def _sim_override(overrides: list[str]) -> str | None:
