@@ -310,12 +310,28 @@ def _pattern_root(raw: str) -> tuple[Path, int] | None:
     return Path(root or "."), raw[len(root):].strip("/").count("/") + 1
 
 
+def unused_dir(path: str) -> str:
+    """``path``, or ``path_1``, ``path_2`` ... if it exists, created now (mkdir is atomic: two commands
+    started in the same second, which the default patterns name alike, get a directory each)."""
+    candidate, n = path, 0
+    while True:
+        try:
+            Path(candidate).parent.mkdir(parents=True, exist_ok=True)
+            Path(candidate).mkdir()
+            return candidate
+        except FileExistsError:
+            n += 1
+            candidate = f"{path}_{n}"
+        except OSError:  # not writable: check_writable says so, in one line
+            return candidate
+
+
 def _set_here(parsed, key: str) -> bool:
     return any(ov.key_or_group == key for ov in parsed)
 
 
 def _run_dir(argv: list[str], cfg, parsed, fresh: bool) -> tuple[str, list[str]]:
-    """The single run's directory, and ``argv`` with it when an unfinished run is continued."""
+    """The single run's directory, and ``argv`` with it fixed (Hydra would evaluate a pattern again)."""
     from . import checkpoint
 
     run_dir = str(cfg.hydra.run.dir)
@@ -325,11 +341,13 @@ def _run_dir(argv: list[str], cfg, parsed, fresh: bool) -> tuple[str, list[str]]
             fail(f"resume=new: {run_dir} holds a run already; choose another hydra.run.dir, "
                  "or leave out resume=new to continue it")
         return run_dir, argv
-    if fresh:
-        return run_dir, argv
-    found = checkpoint.find_unfinished(*where, checkpoint.fingerprint(_task_config(cfg)), int(cfg.generations))
+    found = None if fresh else checkpoint.find_unfinished(
+        *where, checkpoint.fingerprint(_task_config(cfg)), int(cfg.generations))
     if found is None:
-        return run_dir, argv
+        # Hydra evaluates ${now:...} again when the run starts: fixed here, so that the run
+        # goes where it was checked, and not into another command's directory of the same second.
+        run_dir = unused_dir(run_dir)
+        return run_dir, [*argv, f"hydra.run.dir={run_dir}"]
     path, saved = found
     g = saved["generation"]
     print(f"morphdev: continuing the unfinished run of this command in {path} (generations 0-{g} of "
@@ -360,18 +378,18 @@ def _sweep_dir(argv: list[str], cfg, parsed, loader, fresh: bool) -> tuple[list[
     where = None if _set_here(parsed, "hydra.sweep.dir") else _pattern_root(_raw(cfg, "sweep"))
     if where is None:
         return argv, sweep_dir
-    pinned = [*argv, f"hydra.sweep.dir={sweep_dir}"]
     # Which job is in which directory is known only for the basic sweeper's jobs in its
     # default subdirectories (0, 1, ...); other sweeps continue with a fixed hydra.sweep.dir.
     basic = "BasicSweeper" in str(cfg.hydra.sweeper.get("_target_", ""))
     numbered = OmegaConf.to_container(cfg.hydra.sweep, resolve=False).get("subdir") == "${hydra.job.num}"
-    if fresh or not basic or not numbered:
-        return pinned, sweep_dir
-    task = [ov.input_line for ov in parsed if not ov.is_hydra_override()]
-    jobs = _sweep_jobs(cfg, task, loader)
-    found = rundir.find_unfinished_sweep(*where, task, jobs) if jobs else None
+    found = None
+    if not fresh and basic and numbered:
+        task = [ov.input_line for ov in parsed if not ov.is_hydra_override()]
+        jobs = _sweep_jobs(cfg, task, loader)
+        found = rundir.find_unfinished_sweep(*where, task, jobs) if jobs else None
     if found is None:
-        return pinned, sweep_dir
+        sweep_dir = unused_dir(sweep_dir)
+        return [*argv, f"hydra.sweep.dir={sweep_dir}"], sweep_dir
     path, done = found
     print(f"morphdev: continuing the unfinished sweep of this command in {path} ({done} of {jobs} runs "
           "finished); resume=new starts a fresh one", flush=True)

@@ -134,3 +134,30 @@ def test_a_killed_sweep_is_continued_by_the_same_command_and_ends_with_the_analy
     again = run_cli(*SWEEP, cwd=work)
     assert again.returncode == 0 and "continuing" not in again.stdout
     assert len(list((work / "multirun").glob("*/*/multirun.yaml"))) == 2
+
+
+def test_a_command_started_in_the_same_second_as_another_gets_its_own_directory(tmp_path):
+    """The default directory is named by the second: a taken one is never written into."""
+    from datetime import datetime, timedelta
+
+    now = datetime.now()
+    taken = [tmp_path / "outputs" / t.strftime("%Y-%m-%d") / t.strftime("%H-%M-%S")
+             for t in (now + timedelta(seconds=s) for s in range(-1, 30))]
+    for path in taken:
+        path.mkdir(parents=True, exist_ok=True)
+        (path / "other.txt").write_text("another command's\n")
+    out = run_cli(*ARGS, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    (run,) = run_dirs(tmp_path)
+    assert run.name.endswith("_1") and run.with_name(run.name[:-2]) in taken
+    assert (run / "summary.json").exists()
+    assert all(sorted(p.name for p in path.iterdir()) == ["other.txt"] for path in taken)
+
+
+def test_unused_dir_counts_up_past_taken_names(tmp_path):
+    from morphdev.cli import unused_dir
+
+    base = tmp_path / "a" / "12-00-00"
+    assert unused_dir(str(base)) == str(base) and base.is_dir()
+    assert unused_dir(str(base)) == f"{base}_1"
+    assert unused_dir(str(base)) == f"{base}_2"
