@@ -29,6 +29,7 @@ nav:
   - Backends: backends.md
   - Learners: learners.md
   - Evaluators and speed: evaluators.md
+  - The paper's study: paper.md
   - Reproducing the paper: study.md
   - On a cluster: cluster.md
   - The authors' setup: paper-setup.md

@@ -1,6 +1,6 @@
 """What one episode is, independent of the engine: timing, controller inputs, fitness.
 
-Defaults follow the authors' code (spec/PAPER-PROTOCOL.md): 30 control steps of 100 ms,
+Defaults follow the authors' code (docs/paper.md): 30 control steps of 100 ms,
 5 ms physics steps (600 an episode), input 2.0 * sin(1.0 * k) at control step k plus a
 constant bias of 1.0; fitness is the head's final x (its start offset included).
 """

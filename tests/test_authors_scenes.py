@@ -1,4 +1,4 @@
-"""The numbers of AUTHORS-SCENES.md that are not the robot's (tests/test_morphology.py) or the
+"""The numbers of docs/paper.md that are not the robot's (tests/test_morphology.py) or the
 learner's parameter table (tests/test_multineat.py): episode timing, network inputs, the
 fitness with its 0.16 m head offset on every engine, gravity, friction, the start genome."""
 import math

@@ -1,4 +1,4 @@
-"""The paper's three robots against every number of the authors' scenes (AUTHORS-SCENES.md),
+"""The paper's three robots against every number of the authors' scenes (docs/paper.md),
 and the earlier compact layout against its own numbers.
 
 World positions are computed here from the Body alone (every frame is axis-aligned at zero

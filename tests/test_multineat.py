@@ -54,7 +54,7 @@ def test_registers_without_multineat_and_names_the_extra_when_used():
     assert "morphdev[multineat]" in out
 
 
-# The authors' parameters as spec/AUTHORS-SCENES.md gives them ("The learner's settings"),
+# The authors' parameters as the authors' code sets them (docs/paper.md, "The learner's settings"),
 # copied here so the test does not read the table it checks.
 AUTHORS_TEXT = """
 PopulationSize 50, DynamicCompatibility True, MinSpecies 2, MaxSpecies 7,

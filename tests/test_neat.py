@@ -114,7 +114,7 @@ def test_generated_neat_config_follows_the_settings():
     assert NeatLearner.library_version() == "2.0.0"
 
 
-# The authors' MultiNEAT values (spec/AUTHORS-SCENES.md) that neat-python or the plugin can
+# The authors' MultiNEAT values (docs/paper.md) that neat-python or the plugin can
 # hold, and where each one ends up; docs/learners.md explains the rest.
 AUTHORS_MAPPED = [
     ("PopulationSize", 50, lambda nc, cfg: nc.pop_size),

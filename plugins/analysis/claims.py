@@ -1,4 +1,4 @@
-"""The paper's claims (spec/PAPER-PROTOCOL.md, "Results the paper reports") checked on this data.
+"""The paper's claims (docs/paper.md, "What the paper reports") checked on this data.
 
 Every verdict is one of: ``holds`` (significant in the paper's direction, or the described
 pattern is there), ``fails`` (significant against it, or the pattern is not there),

@@ -1,4 +1,4 @@
-"""The authors' robots, as their V-REP scenes build them (spec: AUTHORS-SCENES.md).
+"""The authors' robots, as their V-REP scenes build them (docs/paper.md).
 
 Frames: x forward (the head at +x), y left, z up; the root frame is the body's centre. For a
 right leg (y < 0; left legs mirror y):

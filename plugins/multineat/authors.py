@@ -1,6 +1,6 @@
 """The authors' MultiNEAT parameters: every field their code sets, with its value.
 
-Transcribed from spec/AUTHORS-SCENES.md ("The learner's settings"), in that page's order.
+The authors' code's values (docs/paper.md, "The learner's settings"), in that page's order.
 :class:`~.learner.MultineatLearner` applies the whole table to a fresh
 ``MultiNEAT.Parameters`` first; the named config keys (:data:`~.config.PARAMETERS`) and
 ``learner.params`` are applied on top, so they override it. Fields the authors did not set
