@@ -26,6 +26,7 @@ from omegaconf import DictConfig, OmegaConf
 from . import __version__
 from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
+from .learner import OPEN_LOOP_INPUTS, input_size
 from .registry import get_plugin_manager, get_registry
 from . import checkpoint
 from .cli import EXIT_WRITE_FAILED, Stopped, exit_code, stop_reason
@@ -33,7 +34,7 @@ from .progress import Progress, done_text
 from .rundir import RunDir, WriteFailed, history_fields, locked, read_json
 
 GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
-N_INPUTS = 2  # the open-loop inputs: sine and bias
+N_INPUTS = OPEN_LOOP_INPUTS  # the open-loop inputs: sine and bias
 
 
 @dataclass
@@ -332,7 +333,7 @@ def build_parts(p: Plan, run_dir: Path) -> tuple:
     morphology = make("morphology", "morph")
     growth = make("growth", "growth")
     n_outputs = morphology.body(growth.stage(0)).n_controls
-    learner = make("learner", "learner", n_inputs=N_INPUTS, n_outputs=n_outputs, seed=p.run.seed)
+    learner = make("learner", "learner", n_inputs=input_size(p.configs["learner"], n_outputs), n_outputs=n_outputs, seed=p.run.seed)
     evaluator = make("evaluator", "evaluator", spec=p.spec())
     recorder = make("recorder", "record", run_dir=run_dir, names=p.names) if "record" in p.names else None
     return morphology, growth, learner, evaluator, recorder

@@ -4,6 +4,11 @@ A learner never sees the simulator. It hands out :class:`Candidates`, which turn
 episode's inputs into controller outputs in [0, 1] (one per controlled joint); the core maps
 those to joint targets with the body's ranges. Open-loop candidates give the whole
 population's outputs as one array, computed in the main process (no genome is pickled).
+
+Closed loop: a learner whose config has ``closed_loop: true`` hands out candidates with
+``open_loop = False``; each controller then gets, at every control step, the open-loop inputs
+followed by the observation (the controlled joints' positions, rad or m, one per control
+output). :func:`input_size` is the one place that says how many inputs that is.
 """
 from __future__ import annotations
 
@@ -11,6 +16,28 @@ from abc import ABC, abstractmethod
 from typing import Any, Callable
 
 import numpy as np
+
+#: The open-loop inputs of every control step (:func:`morphdev.episode.open_loop_inputs`):
+#: the sine of the control step and the bias.
+OPEN_LOOP_INPUTS = 2
+
+
+def is_closed_loop(config: Any) -> bool:
+    """Whether a learner config asks for closed-loop controllers (its ``closed_loop`` key;
+    a learner without the key is open loop)."""
+    return bool(getattr(config, "closed_loop", False))
+
+
+def input_size(config: Any, n_controls: int) -> int:
+    """The number of inputs of a controller that the learner configured by ``config`` builds
+    for a body with ``n_controls`` controlled joints.
+
+    Open loop: the open-loop inputs alone. Closed loop: those, then the observation the
+    simulators' closed-loop path feeds back (:meth:`morphdev.simulator.Simulator.simulate_policy`:
+    the controlled joints' positions, one per controlled joint). The evaluator builds each
+    step's input vector in that order (:meth:`morphdev.evaluator.Evaluator.simulate_closed_loop`).
+    """
+    return OPEN_LOOP_INPUTS + (int(n_controls) if is_closed_loop(config) else 0)
 
 
 class Candidates(ABC):
@@ -29,15 +56,18 @@ class Candidates(ABC):
         """Outputs in [0, 1] for the input sequence ``inputs`` [K, I]: shape [size, K, A]."""
 
     def policy(self, index: int) -> Callable[[np.ndarray], np.ndarray]:
-        """Closed-loop controller ``index``: an input vector -> outputs in [0, 1] [A]."""
+        """Closed-loop controller ``index``: an input vector [I] (the step's open-loop inputs,
+        then the observation: :func:`input_size`) -> outputs in [0, 1] [A]. A vector of
+        another length raises ValueError."""
         raise NotImplementedError(f"{type(self).__name__} is open loop only")
 
 
 class Learner(ABC):
     """A search over controllers, driven by the generation loop with ask/tell.
 
-    Constructed as ``cls(config, n_inputs, n_outputs, seed)``. ``ask`` then ``tell`` once per
-    generation, in that order. ``state``/``load_state`` round-trip everything needed to
+    Constructed as ``cls(config, n_inputs, n_outputs, seed)``, with ``n_inputs`` from
+    :func:`input_size` (a closed-loop learner is told its observation's size too). ``ask``
+    then ``tell`` once per generation, in that order. ``state``/``load_state`` round-trip everything needed to
     continue bit-identically, as JSON-compatible data (numbers, strings, lists, dicts).
 
     A learner may contribute columns to history.csv: it names them in

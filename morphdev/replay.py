@@ -82,7 +82,8 @@ def recording_path(run_dir: Path, sim: str, stage: float | None, overrides: list
 def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True) -> dict:
     """Re-simulate the best controller of ``run_dir``; return fitness, stored fitness, stage, file."""
     from .evaluator import SimulatorSpec
-    from .experiment import N_INPUTS, plan
+    from .experiment import plan
+    from .learner import input_size
     from .registry import get_registry
     from .rundir import read_json
 
@@ -101,7 +102,7 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     stage = float(best["stage"] if stage is None else stage)
     body = morphology.body(stage)
     learner = registry.entry("learner", best["learner"]).factory(
-        p.configs["learner"], n_inputs=N_INPUTS, n_outputs=body.n_controls, seed=p.run.seed)
+        p.configs["learner"], n_inputs=input_size(p.configs["learner"], body.n_controls), n_outputs=body.n_controls, seed=p.run.seed)
     controller = learner.controller_from(best["controller"])
     spec: SimulatorSpec = p.spec()
     evaluator = registry.build("evaluator", "serial", {}, prefix="evaluator", spec=spec)

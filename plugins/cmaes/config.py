@@ -19,6 +19,8 @@ class CmaesConfig:
         "inputs", choices=["inputs", "harmonics"],
         help="inputs: the episode's open-loop inputs [sine, bias]; harmonics: those plus sin/cos(h w k)",
     )
+    closed_loop: bool = bounded(
+        False, help="closed loop: the policy also gets the controlled joints' positions (rad, m) every control step")
     harmonics: int = bounded(3, ge=1, help="number of harmonics h = 1..H for features=harmonics")
     feature_frequency: float = bounded(1.0, gt=0.0, help="w of the harmonic features, rad per control step")
     init: str = bounded("torch", choices=["torch", "zeros"], help="initial mean: torch's default init (seeded) or zeros")
@@ -29,6 +31,11 @@ class CmaesConfig:
     seed: Optional[int] = bounded(None, ge=0, help="learner seed; null: the run's seed")
 
     def check(self, prefix: str) -> None:
+        if self.closed_loop and self.features == "harmonics":
+            # harmonics are computed from a whole episode's step index; a closed-loop policy
+            # is called one step at a time with the step's input vector alone
+            raise ConfigError(f"{prefix}.features=harmonics is open loop only; use {prefix}.features=inputs "
+                              f"with {prefix}.closed_loop=true")
         dev = self.device.split(":")[0]
         if dev not in ("cpu", "cuda", "mps", "xpu"):
             raise ConfigError(f"{prefix}.device={self.device}: choose cpu, cuda, cuda:<index>, mps or xpu")

@@ -28,12 +28,12 @@ def _libraries():
 
 
 class PolicyCandidates(Candidates):
-    """A generation of torch policies: outputs [P, K, A] from one batched forward."""
+    """A generation of torch policies: outputs [P, K, A] from one batched forward (open
+    loop), or one policy at a time step by step (closed loop, ``open_loop=False``)."""
 
-    open_loop = True
-
-    def __init__(self, batch):
+    def __init__(self, batch, open_loop: bool = True):
         self.batch = batch
+        self.open_loop = open_loop
 
     @property
     def size(self) -> int:
@@ -41,6 +41,19 @@ class PolicyCandidates(Candidates):
 
     def outputs(self, inputs: np.ndarray) -> np.ndarray:
         return self.batch.forward(inputs)
+
+    def policy(self, index: int):
+        """Policy ``index`` on one input vector [n_inputs] -> outputs [A] in [0, 1]."""
+        n = self.batch.arch["n_inputs"]
+
+        def act(x: np.ndarray) -> np.ndarray:
+            x = np.asarray(x, dtype=float).reshape(-1)
+            if x.shape[0] != n:
+                raise ValueError(f"cmaes policy: {x.shape[0]} inputs for a policy built with {n} "
+                                 "(the learner's n_inputs must be morphdev.learner.input_size)")
+            return self.batch.forward_index(index, x[None, :])[0]
+
+        return act
 
 
 class CmaesLearner(Learner):
@@ -99,7 +112,8 @@ class CmaesLearner(Learner):
         if self._asked is None:
             with blas_threads(self.config.blas_threads):
                 self._asked = np.array(self.es.ask(), dtype=float)
-        return PolicyCandidates(PolicyBatch(self.arch, self._asked, self.config.device, self.config.dtype))
+        return PolicyCandidates(PolicyBatch(self.arch, self._asked, self.config.device, self.config.dtype),
+                                open_loop=not self.arch["closed_loop"])
 
     def tell(self, fitness: np.ndarray) -> None:
         if self._asked is None:
@@ -140,7 +154,9 @@ class CmaesLearner(Learner):
         _libraries()
         from .policy import PolicyBatch
 
-        return PolicyCandidates(PolicyBatch(data["architecture"], np.asarray([data["params"]], dtype=float)))
+        arch = data["architecture"]
+        return PolicyCandidates(PolicyBatch(arch, np.asarray([data["params"]], dtype=float)),
+                                open_loop=not arch.get("closed_loop", False))
 
     def state(self) -> dict:
         cma, _ = _libraries()

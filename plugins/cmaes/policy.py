@@ -28,6 +28,7 @@ def architecture(config: Any, n_inputs: int, n_outputs: int) -> dict:
         "features": str(config.features),
         "harmonics": int(config.harmonics),
         "feature_frequency": float(config.feature_frequency),
+        "closed_loop": bool(getattr(config, "closed_loop", False)),
     }
 
 
@@ -120,6 +121,18 @@ class PolicyBatch:
             return torch.func.functional_call(self.module, params, (x,))
 
         out = torch.func.vmap(one)(self._unflatten(self.theta))
+        return out.to("cpu", torch.float64).numpy()
+
+    @torch.no_grad()
+    def forward_index(self, index: int, inputs: np.ndarray) -> np.ndarray:
+        """Policy ``index`` alone for inputs [K, I]: [K, A] (a closed-loop policy's step).
+
+        The same functional call as :meth:`forward` on the policy's own parameter row, so a
+        policy gives the same outputs whichever batch it was drawn in (a replay's batch of one).
+        """
+        x = features(self.arch, torch.as_tensor(np.asarray(inputs), dtype=self.dtype, device=self.device))
+        params = {k: v[0] for k, v in self._unflatten(self.theta[index:index + 1]).items()}
+        out = torch.func.functional_call(self.module, params, (x,))
         return out.to("cpu", torch.float64).numpy()
 
     @torch.no_grad()

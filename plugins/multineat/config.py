@@ -79,6 +79,8 @@ class MultineatConfig:
     fitness_offset: float = bounded(
         0.0, help="added to every fitness MultiNEAT sees; it treats fitness <= 0 as 1e-10 when sharing offspring",
     )
+    closed_loop: bool = bounded(
+        False, help="closed loop: the network also gets the controlled joints' positions (rad, m) every control step")
     network: str = bounded("numpy", choices=["numpy", "multineat"],
                            help="numpy: compiled arrays (tested equal to MultiNEAT's); multineat: its own NeuralNetwork")
     params: dict[str, Any] = bounded({}, help="any other MultiNEAT.Parameters field by its MultiNEAT name (overrides the authors' table)")

@@ -59,9 +59,9 @@ def _version() -> str:
 class GenomeCandidates(Candidates):
     """A generation's networks, as plain-data genomes compiled to numpy (or MultiNEAT nets)."""
 
-    open_loop = True
-
-    def __init__(self, genomes: list[dict], activations: int, native: list[Any] | None = None):
+    def __init__(self, genomes: list[dict], activations: int, native: list[Any] | None = None,
+                 open_loop: bool = True):
+        self.open_loop = open_loop
         self.genomes = genomes
         self.activations = activations
         self.networks = [CompiledNetwork(g) for g in genomes]
@@ -77,8 +77,18 @@ class GenomeCandidates(Candidates):
         return np.stack([net.outputs(inputs, self.activations) for net in self.networks])
 
     def policy(self, index: int):
+        """Network ``index`` on one input vector (all of it: a vector of another length than
+        the network's inputs raises ValueError) -> outputs [A] in [0, 1]."""
         net = self.networks[index]
-        return lambda x: net.outputs(np.asarray(x, dtype=float)[None, : net.n_inputs], self.activations)[0]
+
+        def act(x: np.ndarray) -> np.ndarray:
+            x = np.asarray(x, dtype=float).reshape(-1)
+            if x.shape[0] != net.n_inputs:
+                raise ValueError(f"multineat policy: {x.shape[0]} inputs for a network with {net.n_inputs} "
+                                 "(the learner's n_inputs must be morphdev.learner.input_size)")
+            return net.outputs(x[None, :], self.activations)[0]
+
+        return act
 
 
 def multineat_outputs(genome: Any, inputs: np.ndarray, activations: int = 2) -> np.ndarray:
@@ -100,7 +110,9 @@ class MultineatLearner(Learner):
     """MultiNEAT 0.12 with the authors' parameters (see :class:`~.config.MultineatConfig`).
 
     The genome starts minimal: ``n_inputs`` inputs (the last one is MultiNEAT's bias
-    neuron, fed the constant bias input 1.0), no hidden neurons, ``n_outputs`` unsigned
+    neuron, fed the constant bias input 1.0; with ``closed_loop`` the inputs are the open-loop
+    pair, then the controlled joints' positions, and MultiNEAT's bias neuron is fed the last
+    of these, an input like the others to the network's activation), no hidden neurons, ``n_outputs`` unsigned
     sigmoid outputs, weights uniform in [-weight_range, weight_range]; the Population's RNG
     is seeded with the run's seed.
     """
@@ -147,7 +159,8 @@ class MultineatLearner(Learner):
             self._asked = self._genomes()
         # copies: the population's own genomes are freed by the next Epoch()
         native = [self.neat.Genome(g) for g in self._asked] if self.config.network == "multineat" else None
-        return GenomeCandidates([genome_data(g) for g in self._asked], int(self.config.activations), native)
+        return GenomeCandidates([genome_data(g) for g in self._asked], int(self.config.activations), native,
+                                open_loop=not self.config.closed_loop)
 
     def tell(self, fitness: np.ndarray) -> None:
         if self._asked is None:
@@ -199,6 +212,7 @@ class MultineatLearner(Learner):
             "n_inputs": self.n_inputs,
             "n_outputs": self.n_outputs,
             "activations": int(self.config.activations),
+            "closed_loop": bool(self.config.closed_loop),
             "genome": best["genome"],
             "multineat_genome": best["multineat"],
         }
@@ -206,7 +220,8 @@ class MultineatLearner(Learner):
     @classmethod
     def controller_from(cls, data: dict) -> GenomeCandidates:
         """The best network from plain data, evaluated with numpy (MultiNEAT not needed)."""
-        return GenomeCandidates([data["genome"]], int(data.get("activations", 2)))
+        return GenomeCandidates([data["genome"]], int(data.get("activations", 2)),
+                                open_loop=not data.get("closed_loop", False))
 
     def digest(self) -> str:
         """A hash of the population's genomes (MultiNEAT's own serialization)."""

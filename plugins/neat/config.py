@@ -25,6 +25,8 @@ class NeatConfig:
     activation: str = bounded("usigmoid", choices=list(ACTIVATIONS),
                               help="hidden and output activation; usigmoid = 1/(1+exp(-x)), MultiNEAT's unsigned sigmoid")
     activations: int = bounded(2, ge=1, help="synchronous activations per control step after a flush (authors: 2)")
+    closed_loop: bool = bounded(
+        False, help="closed loop: the network also gets the controlled joints' positions (rad, m) every control step")
     feed_forward: bool = bounded(False, help="False allows recurrent links (MultiNEAT RecurrentProb > 0)")
     # --- speciation --------------------------------------------------------------------
     compatibility_threshold: float = bounded(2.0, gt=0.0, help="initial compatibility threshold (CompatTreshold)")

@@ -68,7 +68,8 @@ def _net_data(genome) -> dict:
 class NeatLearner(Learner):
     """NEAT (neat-python 2.0.0) with the authors' MultiNEAT parameters as defaults.
 
-    Inputs are the episode's open-loop inputs (sine, bias); outputs pass the unsigned
+    Inputs are the episode's open-loop inputs (sine, bias), then with ``closed_loop`` the
+    controlled joints' positions (:func:`morphdev.learner.input_size`); outputs pass the unsigned
     sigmoid, one per controlled joint. Candidates compute a whole population's outputs with
     numpy (flush, input, ``activations`` synchronous updates per control step).
     """
@@ -103,7 +104,8 @@ class NeatLearner(Learner):
         nc = self.neat_config.genome_config
         nets = [compile_genome(_net_data(self.population[k]), nc.input_keys, nc.output_keys)
                 for k in self._asked]
-        return NeatCandidates(nets, self.n_inputs, self.n_outputs, self.config.activations)
+        return NeatCandidates(nets, self.n_inputs, self.n_outputs, self.config.activations,
+                              open_loop=not self.config.closed_loop)
 
     def tell(self, fitness: np.ndarray) -> None:
         """One generation of neat-python's loop with the fitness of the last ``ask``."""
@@ -219,6 +221,7 @@ class NeatLearner(Learner):
             "input_keys": list(gc.input_keys),
             "output_keys": list(gc.output_keys),
             "activations": self.config.activations,
+            "closed_loop": bool(self.config.closed_loop),
             "nodes": data["nodes"],
             "connections": data["connections"],
         }
@@ -233,7 +236,8 @@ class NeatLearner(Learner):
     def controller_from(cls, data: dict) -> NeatCandidates:
         """A one-genome :class:`NeatCandidates` from :meth:`best`'s data (no learner needed)."""
         net = compile_genome(data, data["input_keys"], data["output_keys"])
-        return NeatCandidates([net], len(data["input_keys"]), len(data["output_keys"]), int(data.get("activations", 2)))
+        return NeatCandidates([net], len(data["input_keys"]), len(data["output_keys"]), int(data.get("activations", 2)),
+                              open_loop=not data.get("closed_loop", False))
 
     @staticmethod
     def library_version() -> str:

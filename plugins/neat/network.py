@@ -117,11 +117,11 @@ def compile_genome(data: dict, input_keys: Sequence[int], output_keys: Sequence[
 class NeatCandidates(Candidates):
     """A population of compiled genomes; ``outputs`` computes them all at once."""
 
-    open_loop = True
-
-    def __init__(self, nets: list[CompiledNet], n_inputs: int, n_outputs: int, activations: int = 2):
+    def __init__(self, nets: list[CompiledNet], n_inputs: int, n_outputs: int, activations: int = 2,
+                 open_loop: bool = True):
         if not nets:
             raise ValueError("no genomes to evaluate")
+        self.open_loop = open_loop
         self.n_inputs = n_inputs
         self.n_outputs = n_outputs
         self.activations = activations
@@ -171,7 +171,11 @@ class NeatCandidates(Candidates):
         """Controller ``index`` step by step (flushed each step, so closed loop is the same net)."""
 
         def act(x: np.ndarray) -> np.ndarray:
-            return self._one(index, np.asarray(x, dtype=float)[None, :])[0]
+            x = np.asarray(x, dtype=float).reshape(-1)
+            if x.shape[0] != self.n_inputs:
+                raise ValueError(f"neat policy: {x.shape[0]} inputs for a network with {self.n_inputs} "
+                                 "(the learner's n_inputs must be morphdev.learner.input_size)")
+            return self._one(index, x[None, :])[0]
 
         return act
 
