@@ -332,8 +332,12 @@ def check_random_controls(
         for stage, n, seed in ((0.0, episodes // 2, 1), (1.0, episodes - episodes // 2, 2)):
             _, body = legged_body(legs, stage)
             raw = sim.simulate_batch(body, _random_targets(body, n, steps, seed))
+            # fitness_from replaces non-finite values, so the backend's own output is checked:
+            # a front point it could not compute must come with the unstable flag.
+            hidden = _unflagged_nonfinite(raw)
+            _fail(not hidden.any(), f"{name}: {int(hidden.sum())} of {n} random-control episodes at stage {stage} "
+                                    "returned a non-finite front point without flagging it unstable")
             fit, bad = fitness_from(raw.front_start, raw.front_end, raw.unstable, sim.episode)
-            _fail(np.all(np.isfinite(fit)), f"{name}: NaN fitness at stage {stage}")
             bad_total += int(np.sum(bad))
             fits.append(fit)
         _fail(bad_total == 0, f"{name}: {bad_total} of {episodes} random-control episodes blew up")
@@ -360,9 +364,17 @@ def check_forward_gait(name: str, config: dict | None = None, legs: int = 4) -> 
     return out
 
 
+def _unflagged_nonfinite(raw) -> np.ndarray:
+    """Episodes [P] whose raw front point (start or end) is not finite but not flagged unstable."""
+    finite = np.all(np.isfinite(raw.front_start), axis=1) & np.all(np.isfinite(raw.front_end), axis=1)
+    return ~finite & ~np.asarray(raw.unstable, dtype=bool)
+
+
 def check_blowup_flagged(name: str, config: dict | None = None, legs: int = 4) -> dict:
-    """Non-finite targets never raise: the episode is flagged unstable (or stays finite), and
-    the next episode is unaffected (the same fitness as before, per the declared determinism)."""
+    """Non-finite targets never raise: the backend flags the episode unstable or, if it
+    ignores the non-finite targets, returns a finite front point (never a NaN that only the
+    core's fitness would catch); the next episode is unaffected (the same fitness as
+    before, per the declared determinism)."""
     with _skips(name), _closing(make_simulator(name, config)) as sim:
         _, body = legged_body(legs, 0.5)
         steps = sim.episode.control_steps
@@ -374,12 +386,15 @@ def check_blowup_flagged(name: str, config: dict | None = None, legs: int = 4) -
             raw = sim.simulate_batch(body, poison)
         except Exception as err:  # the contract: never raise on a blow-up
             raise ConformanceError(f"{name}: NaN targets raised {type(err).__name__}: {err}") from err
-        fit, bad = fitness_from(raw.front_start, raw.front_end, raw.unstable, sim.episode)
-        _fail(bool(np.all(np.isfinite(fit))), f"{name}: NaN targets gave a NaN fitness")
+        _fail(np.shape(raw.front_end) == (1, 3) and np.shape(raw.unstable) == (1,),
+              f"{name}: one row of targets must give one episode")
+        _fail(not _unflagged_nonfinite(raw)[0],
+              f"{name}: NaN targets gave a non-finite front point {raw.front_end[0]} without the unstable flag")
+        flagged = bool(raw.unstable[0])
         after, _ = _fitness(sim, body, good)
         ok, diff = _same(before, after, getattr(sim, "deterministic", 1e-9))
         _fail(ok, f"{name}: an episode after a blow-up differs by {diff:.3g} from before it")
-    return {"flagged": bool(bad[0])}
+    return {"flagged": flagged}
 
 
 def check_policy_matches_batch(name: str, config: dict | None = None, legs: int = 4) -> dict:
