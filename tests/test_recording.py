@@ -6,13 +6,13 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from rerun.chunk import RrdReader
 
 from morphdev.replay import main as replay_main
 
 
 def read(path):
     """Rows per entity, the timelines, and the sim_time values of the episode entity."""
+    RrdReader = pytest.importorskip("rerun.chunk").RrdReader
     rows, timelines, links_gen = Counter(), set(), []
     for chunk in RrdReader(path).stream():
         rows[chunk.entity_path] += chunk.num_rows
@@ -29,6 +29,7 @@ def read(path):
 def run_dir(tmp_path_factory):
     from tests.conftest import run_cli
 
+    pytest.importorskip("rerun")  # the run records (record=rerun by default)
     tmp = tmp_path_factory.mktemp("rec")
     run = tmp / "run"
     out = run_cli("generations=5", "learner.population=6", "growth.until=4", "record.every=2",
@@ -61,6 +62,7 @@ def test_record_false_writes_no_recording(tmp_path):
 
 def test_episodes_read_back_as_the_recorder_wrote_them(tmp_path):
     """A trajectory through RerunRecorder and back through read_episodes: the same boxes."""
+    pytest.importorskip("rerun")
     from morphdev.registry import get_registry
     from morphdev.simulator import Trajectory
     from morphdev_plugins.rerun.reader import read_episodes
