@@ -1,4 +1,4 @@
-"""The generation loop of one run: grow, ask, evaluate, tell, store.
+"""The generation loop of one run: grow, ask, evaluate, tell, then the generation's hooks.
 
     for each generation g:
         stage   = growth.stage(g)
@@ -6,11 +6,14 @@
         batch   = learner.ask()
         results = evaluator.evaluate(body, batch)
         learner.tell(results.fitness)
-        store(g, stage, results)
+        hooks.morphdev_generation_save(...)   # best.json, history.csv, checkpoint.json
+        hooks.morphdev_generation_end(...)    # recorder, progress, third-party reporters
+
+The files and lines a run leaves are hook implementations registered for the run
+(:mod:`morphdev.outputs`, :class:`~morphdev.progress.Progress`, a recorder plugin's).
 """
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import platform
 import random
@@ -30,8 +33,10 @@ from .learner import OPEN_LOOP_INPUTS, input_size
 from .registry import get_plugin_manager, get_registry
 from . import checkpoint
 from .cli import EXIT_WRITE_FAILED, Stopped, exit_code, stop_reason
+from .outputs import core_outputs
 from .progress import Progress, done_text
-from .rundir import RunDir, WriteFailed, history_fields, locked, read_json
+from .run import Run
+from .rundir import RunDir, WriteFailed, locked, read_json
 
 GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
 N_INPUTS = OPEN_LOOP_INPUTS  # the open-loop inputs: sine and bias
@@ -72,7 +77,9 @@ def plan(cfg: DictConfig) -> Plan:
     record = cfg.get("record")
     if record not in (None, False):
         section = _section(cfg, "record")
-        names["record"] = section.get("name") or "rerun"
+        if not section.get("name"):
+            raise ConfigError(f"record.name: missing; known recorders: {', '.join(registry.names('recorder'))}")
+        names["record"] = section["name"]
         configs["record"] = registry.config("recorder", names["record"], section, "record")
     for group, kind in GROUPS.items():
         section = _section(cfg, group)
@@ -134,19 +141,24 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
     it). Ctrl-C, SIGTERM (:class:`~morphdev.cli.Stopped`) and a failed write (disk full) stop
     the run with one line on stderr and ``SystemExit`` (codes in :mod:`morphdev.cli`); the
     files are then those of the last finished generation.
+
+    What a generation leaves behind is written by hook implementations (:mod:`morphdev.hookspecs`):
+    the core registers its own for the run (:mod:`morphdev.outputs`, the progress lines), a
+    recorder plugin its recorder.
     """
     out = RunDir(run_dir)
     with locked(out.path):
         fp = checkpoint.fingerprint(config or {})
         saved = checkpoint.inspect(out.path, fp)
         first = saved["generation"] + 1 if saved is not None else 0
+        quantity = make_part(p, "morphology", "morph").quantity
         report = Progress(p.run.generations, min(first, p.run.generations), enabled=p.run.progress,
-                          bar=bar, label=label)
+                          bar=bar, label=label, quantity=quantity)
         try:
             summary = _run(p, out, fp, saved, dict(options or {}), report)
             report.end_bar()
             if p.run.progress:
-                report.note(done_text(summary, out.path))
+                report.note(done_text(summary, out.path, quantity))
             return summary
         finally:
             report.close()
@@ -163,98 +175,97 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
 
     seed_everything(p.run.seed)  # before the parts: learners may draw while they start
     hook = get_plugin_manager().hook
-    rows: list[dict] = []
-    evaluations, best_ever, first, wall_before = 0, -np.inf, 0, 0.0
-    best_record = None
-    last_saved = saved["generation"] if saved is not None else -1
-    evaluator = recorder = None
+    run = evaluator = None
+    ended = False
     try:
-        morphology, growth, learner, evaluator, recorder = build_parts(p, out.path)
-        describe = _description(p, options, growth)
+        parts = build_parts(p)
+        evaluator = parts[3]
+        run = Run(p, out, fp, parts, _description(p, options, parts[1]), get_plugin_manager())
         if saved is not None:
-            learner.load_state(saved["learner"])
-            checkpoint.set_rng_state(saved["rng"])
-            rows, evaluations, best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
-            best_record, wall_before = saved.get("best"), float(saved.get("wall_s", 0.0))
-            first = saved["generation"] + 1
+            run.rows, run.evaluations, run.best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
+            run.best, run.wall_before = saved.get("best"), float(saved.get("wall_s", 0.0))
+            run.last_saved = saved["generation"]
             report.note(f"morphdev: resuming {out.path} after generation {saved['generation']}")
-            if best_record is not None and not (out.path / "best.json").exists():
-                out.write_best(best_record)  # moved away (or lost): the checkpoint holds it
-            for row in rows if recorder else ():
-                recorder.generation(row)
-        note = growth_note(growth, p.run.generations, describe["growth"])
+        note = growth_note(run.growth, p.run.generations, run.description["growth"])
         if note:
             report.note(note)
-        fields = history_fields(learner.history_columns)
-        out.write_history(rows, fields)  # the header (and, on resume, the checkpoint's rows)
-        started = time.perf_counter()
-        report.start()
-        for g in range(first, p.run.generations):
-            t0 = time.perf_counter()
-            stage = float(growth.stage(g))
-            body = morphology.body(stage)
-            candidates = learner.ask()
-            result = evaluator.evaluate(body, candidates)
-            learner.tell(result.fitness)
-            fit = result.fitness
-            evaluations += len(fit)
-            grown = float(morphology.growth_quantity(stage))
-            if fit.max() > best_ever:
-                best_ever = float(fit.max())
-                best_record = {
-                    "learner": p.names["learner"], "fitness": best_ever, "generation": g, "stage": stage,
-                    "leg_length_m": grown, **describe["best"], "sim": p.names["sim"], "controller": learner.best(),
-                }
-                out.write_best(best_record)
-            row = history_row(g, stage, grown, result, best_ever, evaluations, time.perf_counter() - t0)
-            row.update(learner_values(learner))
-            rows.append(row)
-            # The checkpoint is the commit point: whatever was written before it (best.json,
-            # the row) is rewritten identically when the generation is run again on resume.
-            size = out.append_history(row, fields)
-            try:
-                checkpoint.save(out.path, {
-                    "fingerprint": fp, "generation": g, "learner": _learner_state(learner),
-                    "rng": checkpoint.rng_state(), "rows": rows, "evaluations": evaluations,
-                    "best_ever": best_ever, "best": best_record,
-                    "wall_s": round(wall_before + time.perf_counter() - started, 3),
-                })
-            except WriteFailed:
-                with contextlib.suppress(OSError):
-                    out.truncate_history(size)  # history.csv stays that of the last saved generation
-                raise
-            last_saved = g
-            if recorder is not None:
-                _record(recorder, evaluator, body, result, row, g == p.run.generations - 1)
-            report.generation(row)
-            hook.morphdev_generation_end(generation=g, record=row, run_dir=str(out.path))
-        last = rows[-1]
-        summary = {
-            "final_best": last["best"], "best_ever": best_ever, "generations": len(rows),
-            "seed": p.run.seed, "evaluations": evaluations, "unstable": int(sum(r["unstable"] for r in rows)),
-            "wall_s": round(wall_before + time.perf_counter() - started, 3),
-            "final_stage": last["stage"], "final_leg_length_m": last["leg_length_m"],
-            **describe["summary"], "versions": _versions(evaluator.spec, learner, p.names["learner"]),
-        }
-        out.write_summary(summary)
+        for plugin in (*core_outputs(), report):
+            run.register(plugin)
+        hook.morphdev_run_start(run=run)
+        if saved is not None:  # last: nothing a plugin does while it starts moves the generators
+            run.learner.load_state(saved["learner"])
+            checkpoint.set_rng_state(saved["rng"])
+        run.started = time.perf_counter()
+        for g in range(run.last_saved + 1, p.run.generations):
+            _generation(run, g, hook)
+        summary = _summary(run)
+        hook.morphdev_run_end(run=run, summary=summary)
+        ended = True
     except KeyboardInterrupt as stop:
         _quiet_stop()
         report.end_bar()  # the bar's line ends before the message
         lead = "" if isinstance(stop, Stopped) else "\n"  # after the terminal's ^C
-        report.note(f"{lead}morphdev: {stop_reason(stop)}; {_saved_text(last_saved, out.path)}", error=True)
+        report.note(f"{lead}morphdev: {stop_reason(stop)}; {_saved_text(_last_saved(run, saved), out.path)}",
+                    error=True)
         raise SystemExit(exit_code(stop)) from None
     except WriteFailed as err:
         _quiet_stop()
         report.end_bar()
-        report.note(f"morphdev: error: {err}; {_saved_text(last_saved, out.path)} once there is room again",
-                    error=True)
+        report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), out.path)} once there is "
+                    "room again", error=True)
         raise SystemExit(EXIT_WRITE_FAILED) from None
     finally:
-        if recorder is not None:
-            recorder.close()
+        if run is not None:
+            try:
+                if not ended:
+                    hook.morphdev_run_end(run=run, summary=None)
+            finally:
+                run.unregister_all()
         if evaluator is not None:
             evaluator.close()
     return summary
+
+
+def _generation(run: Run, g: int, hook) -> None:
+    """Grow, ask, evaluate, tell; then the generation's hooks store and report it."""
+    t0 = time.perf_counter()
+    stage = float(run.growth.stage(g))
+    body = run.morphology.body(stage)
+    result = run.evaluator.evaluate(body, run.learner.ask())
+    run.learner.tell(result.fitness)
+    fit = result.fitness
+    run.evaluations += len(fit)
+    run.improved = bool(fit.max() > run.best_ever)
+    if run.improved:
+        run.best_ever = float(fit.max())
+    grown = float(run.morphology.growth_quantity(stage))
+    row = history_row(g, stage, (run.quantity.name, grown), result, run.best_ever, run.evaluations,
+                      time.perf_counter() - t0)
+    row.update(learner_values(run.learner))
+    run.rows.append(row)
+    run.generation, run.stage, run.body, run.result = g, stage, body, result
+    hook.morphdev_generation_save(generation=g, record=row, run=run)
+    run.last_saved = g
+    hook.morphdev_generation_end(generation=g, record=row, run_dir=str(run.path), run=run)
+
+
+def _summary(run: Run) -> dict:
+    """summary.json's content after the run's last generation."""
+    last, p = run.rows[-1], run.plan
+    name = run.quantity.name
+    return {
+        "final_best": last["best"], "best_ever": run.best_ever, "generations": len(run.rows),
+        "seed": p.run.seed, "evaluations": run.evaluations, "unstable": int(sum(r["unstable"] for r in run.rows)),
+        "wall_s": run.wall(), "final_stage": last["stage"], f"final_{name}": last[name],
+        **run.description["summary"], "versions": _versions(run.evaluator.spec, run.learner, p.names["learner"]),
+    }
+
+
+def _last_saved(run: Run | None, saved: dict | None) -> int:
+    """The last generation whose checkpoint is on disk (-1: none)."""
+    if run is not None:
+        return run.last_saved
+    return saved["generation"] if saved is not None else -1
 
 
 def _description(p: Plan, options: dict, growth) -> dict:
@@ -323,27 +334,33 @@ def _read_summary(path: Path) -> dict:
                           "the same command again: it is rewritten from checkpoint.json") from None
 
 
-def build_parts(p: Plan, run_dir: Path) -> tuple:
-    """The run's morphology, growth schedule, learner, evaluator and recorder (or None)."""
-    registry = get_registry()
+def make_part(p: Plan, kind: str, group: str, **kwargs):
+    """Build the part of ``kind`` that config group ``group`` names, with its validated config."""
+    return get_registry().entry(kind, p.names[group]).factory(p.configs[group], **kwargs)
 
+
+def build_parts(p: Plan) -> tuple:
+    """The run's morphology, growth schedule, learner and evaluator."""
     def make(kind: str, group: str, **kwargs):
-        return registry.entry(kind, p.names[group]).factory(p.configs[group], **kwargs)
+        return make_part(p, kind, group, **kwargs)
 
     morphology = make("morphology", "morph")
     growth = make("growth", "growth")
     n_outputs = morphology.body(growth.stage(0)).n_controls
     learner = make("learner", "learner", n_inputs=input_size(p.configs["learner"], n_outputs), n_outputs=n_outputs, seed=p.run.seed)
     evaluator = make("evaluator", "evaluator", spec=p.spec())
-    recorder = make("recorder", "record", run_dir=run_dir, names=p.names) if "record" in p.names else None
-    return morphology, growth, learner, evaluator, recorder
+    return morphology, growth, learner, evaluator
 
 
-def history_row(g: int, stage: float, grown: float, result, best_ever: float, evaluations: int, wall: float) -> dict:
-    """One generation's row of history.csv (fitness statistics over the population)."""
+def history_row(g: int, stage: float, grown: tuple[str, float], result, best_ever: float, evaluations: int,
+                wall: float) -> dict:
+    """One generation's row of history.csv (fitness statistics over the population).
+
+    ``grown`` is the morphology's growth quantity: its column and its value at ``stage``.
+    """
     fit = result.fitness
     return {
-        "generation": g, "stage": stage, "leg_length_m": float(grown),
+        "generation": g, "stage": stage, grown[0]: float(grown[1]),
         "best": float(fit.max()), "best_ever": best_ever, "median": float(np.median(fit)),
         "mean": float(np.mean(fit)), "q25": float(np.percentile(fit, 25)), "q75": float(np.percentile(fit, 75)),
         "evaluations": evaluations, "unstable": int(result.unstable.sum()), "wall_s": round(wall, 3),
@@ -360,19 +377,3 @@ def learner_values(learner) -> dict:
     # numpy scalars as plain numbers: history.csv writes repr(), the checkpoint JSON
     return {k: values[k].item() if hasattr(values[k], "item") else values[k] for k in learner.history_columns}
 
-
-def _record(recorder, evaluator, body, result, row: dict, last: bool) -> None:
-    """Scalars every generation; the best individual's episode, re-simulated with poses, when wanted."""
-    recorder.generation(row)
-    g = row["generation"]
-    if result.targets is not None and recorder.wants(g, last):
-        best = int(np.argmax(result.fitness))
-        recorder.episode(g, body, evaluator.local_simulator().trajectory(body, result.targets[best]))
-
-
-def _learner_state(learner) -> dict | None:
-    """The learner's state, or None for a learner that cannot save one (no resume then)."""
-    try:
-        return learner.state()
-    except NotImplementedError:
-        return None

@@ -41,10 +41,48 @@ def morphdev_config_dirs() -> list[str]:
 
 
 @hookspec
-def morphdev_generation_end(generation: int, record: dict, run_dir: str) -> None:
+def morphdev_run_start(run) -> None:
+    """Called once per session of a run, before its first generation, in the main process.
+
+    ``run`` is the :class:`morphdev.run.Run`: the plan, the built parts, the run directory
+    and, on a resume, the generations saved before (``run.rows``). A plugin with state for
+    the run registers an object whose methods are hook implementations with
+    ``run.register(obj)``: it then gets this run's generation hooks and ``morphdev_run_end``
+    (not this call), and is unregistered when the run ends. The core registers its own
+    outputs so (history.csv, best.json, checkpoint.json, summary.json, the progress lines);
+    the rerun recorder registers itself when ``record.name`` is ``rerun``. Return nothing.
+    """
+
+
+@hookspec
+def morphdev_generation_save(generation: int, record: dict, run) -> None:
+    """Store finished generation ``generation`` (row ``record``, as in ``morphdev_generation_end``).
+
+    The core's implementations write best.json (``tryfirst``), append the row to history.csv
+    (a wrapper: the row is cut off again if a later write fails) and save checkpoint.json
+    (``trylast``). The checkpoint is the commit point: anything written before it is written
+    again, identically, when a resumed run repeats the generation, so an implementation here
+    must write only what a repeat rewrites the same. Return nothing; an exception stops the run.
+    """
+
+
+@hookspec
+def morphdev_generation_end(generation: int, record: dict, run_dir: str, run) -> None:
     """Called after every generation's evaluation and checkpoint, in the main process.
 
-    ``record`` is the generation's row of ``history.csv`` as a dict (generation, stage,
-    leg_length_m, best, median, ...). Reporters (progress, loggers) implement this. Return
+    ``record`` is the generation's row of ``history.csv`` as a dict (generation, stage, the
+    morphology's growth quantity such as leg_length_m, best, median, ...); ``run_dir`` the run
+    directory. ``run`` (:class:`morphdev.run.Run`) also holds the generation's ``body`` and
+    evaluation ``result``. Reporters (progress, recorders, loggers) implement this. Return
     nothing; an exception stops the run.
+    """
+
+
+@hookspec
+def morphdev_run_end(run, summary) -> None:
+    """Called once when a session of a run ends, in the main process.
+
+    ``summary`` is summary.json's content after the run's last generation (the core's
+    implementation writes the file), or None when the session stopped early (Ctrl-C,
+    SIGTERM, a failed write, an error): close files here either way. Return nothing.
     """

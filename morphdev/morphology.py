@@ -2,17 +2,43 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass
 from typing import Any
 
 from .body import Body
+
+
+@dataclass(frozen=True)
+class GrowthQuantity:
+    """What a morphology's growth is measured in, as a run reports it.
+
+    ``name`` is the column of history.csv (and the key of best.json; ``final_<name>`` in
+    summary.json), with its unit in it by convention (``leg_length_m``); ``unit`` is shown
+    after the value in the progress line (``m``; empty for none) and ``label`` before it
+    (``leg``).
+    """
+
+    name: str
+    unit: str = ""
+    label: str = ""
+
+    def text(self, value: float) -> str:
+        """The quantity in a progress line: ``leg 0.1375 m``."""
+        unit = f" {self.unit}" if self.unit else ""
+        return f"{self.label or self.name} {value:.4f}{unit}"
 
 
 class Morphology(ABC):
     """Constructed as ``cls(config)``.
 
     ``stage`` runs from 0 (not grown) to 1 (fully grown); what grows is the morphology's
-    business (the legged family extends its legs' prismatic joints).
+    business (the legged family extends its legs' prismatic joints). ``quantity`` names
+    what :meth:`growth_quantity` measures; a morphology sets its own (the legged family:
+    ``GrowthQuantity("leg_length_m", "m", "leg")``), as a class attribute or in ``__init__``.
     """
+
+    #: What :meth:`growth_quantity` measures; this default names no body part.
+    quantity: GrowthQuantity = GrowthQuantity("growth")
 
     def __init__(self, config: Any):
         self.config = config
@@ -23,4 +49,4 @@ class Morphology(ABC):
 
     @abstractmethod
     def growth_quantity(self, stage: float) -> float:
-        """The grown quantity reported in the history (the legged family: leg length, m)."""
+        """The grown quantity at ``stage``, in the unit of :attr:`quantity` (history.csv's column)."""

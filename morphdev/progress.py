@@ -14,7 +14,12 @@ import logging
 import math
 import sys
 import time
-from typing import IO
+from typing import IO, TYPE_CHECKING
+
+from .hookspecs import hookimpl
+
+if TYPE_CHECKING:
+    from .morphology import GrowthQuantity
 
 LOG = logging.getLogger("morphdev.run")
 LOG.propagate = False  # the console gets the lines from here directly, not a second time
@@ -28,15 +33,20 @@ def duration(seconds: float) -> str:
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
 
 
-def generation_text(row: dict) -> str:
-    """A generation's numbers, as shown beside the count."""
-    return (f"stage {row['stage']:.3f}  leg {row['leg_length_m']:.4f} m  best {row['best']:+.4f}  "
+def _grown(row: dict, quantity: GrowthQuantity | None) -> str:
+    """The growth quantity's part of a line (``leg 0.1375 m  ``); empty without one."""
+    return f"{quantity.text(row[quantity.name])}  " if quantity is not None else ""
+
+
+def generation_text(row: dict, quantity: GrowthQuantity | None = None) -> str:
+    """A generation's numbers, as shown beside the count (``quantity``: the morphology's)."""
+    return (f"stage {row['stage']:.3f}  {_grown(row, quantity)}best {row['best']:+.4f}  "
             f"median {row['median']:+.4f}  unstable {row['unstable']}  {row['wall_s']:.2f} s")
 
 
-def bar_text(row: dict) -> str:
+def bar_text(row: dict, quantity: GrowthQuantity | None = None) -> str:
     """A generation's numbers beside the bar, the fitness first (a narrow terminal cuts the end)."""
-    return (f"best {row['best']:+.4f}  median {row['median']:+.4f}  leg {row['leg_length_m']:.4f} m  "
+    return (f"best {row['best']:+.4f}  median {row['median']:+.4f}  {_grown(row, quantity)}"
             f"stage {row['stage']:.3f}  unstable {row['unstable']}")
 
 
@@ -57,13 +67,18 @@ class Progress:
     ``enabled=False`` (``progress=false``) drops the generations' lines from the console (notes
     stay); the log file gets every line either way. ``bar=None`` picks the bar when ``stream``
     is a terminal; ``label`` prefixes every console line (a sweep's job number, where several
-    jobs share one console).
+    jobs share one console); ``quantity`` is the morphology's growth quantity, shown in every
+    generation's line.
+
+    A run registers its Progress as a plugin for the run (as pytest its terminal reporter):
+    the hooks ``morphdev_run_start`` and ``morphdev_generation_end`` call :meth:`start` and
+    :meth:`generation`.
     """
 
     def __init__(self, generations: int, first: int = 0, *, enabled: bool = True, bar: bool | None = None,
-                 label: str = "", stream: IO[str] | None = None):
+                 label: str = "", stream: IO[str] | None = None, quantity: GrowthQuantity | None = None):
         self.generations, self.first = generations, first
-        self.enabled, self.label = enabled, label
+        self.enabled, self.label, self.quantity = enabled, label, quantity
         self.stream = stream if stream is not None else sys.stdout
         self.started = time.perf_counter()
         # A NullHandler where there is no log file: else logging's last resort would print the
@@ -80,6 +95,14 @@ class Progress:
         self.started = time.perf_counter()
         if self._want_bar:
             self._bar = self._make_bar()
+
+    @hookimpl
+    def morphdev_run_start(self) -> None:
+        self.start()
+
+    @hookimpl
+    def morphdev_generation_end(self, record: dict) -> None:
+        self.generation(record)
 
     def _make_bar(self):
         import shutil
@@ -105,13 +128,13 @@ class Progress:
         """Report finished generation ``row['generation']`` (0-based)."""
         done = int(row["generation"]) + 1
         left = self.left(done)
-        line = (f"{count_text(done, self.generations)}  {generation_text(row)}  "
+        line = (f"{count_text(done, self.generations)}  {generation_text(row, self.quantity)}  "
                 f"elapsed {duration(self.elapsed())}  left {'?' if math.isnan(left) else duration(left)}")
         LOG.info(line)
         if not self.enabled:
             return
         if self._bar is not None:
-            self._bar.set_postfix_str(bar_text(row), refresh=False)  # shown after a ", "
+            self._bar.set_postfix_str(bar_text(row, self.quantity), refresh=False)  # shown after a ", "
             self._bar.update(done - self._bar.n)
         else:
             print(f"{self.label}{line}", file=self.stream, flush=True)
@@ -150,13 +173,17 @@ def _plural(n: int, word: str) -> str:
     return f"{n} {word}" if n == 1 else f"{n} {word}s"
 
 
-def done_text(summary: dict, run_dir) -> str:
-    """The last line of a run: generations, evaluations, wall time, the final body, fitness, where."""
+def done_text(summary: dict, run_dir, quantity: GrowthQuantity | None = None) -> str:
+    """The last line of a run: generations, evaluations, wall time, the final body, fitness, where.
+
+    ``quantity`` is the morphology's growth quantity (summary key ``final_<name>``).
+    """
     wall = summary["wall_s"]
     parts = [f"done: {_plural(summary['generations'], 'generation')}, {summary['evaluations']} evaluations "
              f"in {f'{wall:.1f} s' if wall < 60 else duration(wall)}"]
-    if "final_leg_length_m" in summary:
-        parts.append(f"final leg {summary['final_leg_length_m']:.4f} m at stage {summary['final_stage']:.3f}")
+    final = f"final_{quantity.name}" if quantity is not None else None
+    if final in summary:
+        parts.append(f"final {quantity.text(summary[final])} at stage {summary['final_stage']:.3f}")
     parts.append(f"best of the last generation {summary['final_best']:+.4f} (best ever {summary['best_ever']:+.4f})")
     parts.append(f"results in {run_dir}")
     return "; ".join(parts)

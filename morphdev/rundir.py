@@ -23,16 +23,18 @@ except ImportError:  # Windows: no flock; runs are not locked there
 
 LOCK_FILE = ".morphdev.lock"
 
-#: The core's columns of history.csv; a learner may add its own after them (:func:`history_fields`).
+#: The core's columns of history.csv, the morphology's growth quantity between the first two
+#: and the rest (:func:`history_fields`); a learner may add its own after them.
 HISTORY_FIELDS = [
-    "generation", "stage", "leg_length_m", "best", "best_ever", "median", "mean", "q25", "q75",
+    "generation", "stage", "best", "best_ever", "median", "mean", "q25", "q75",
     "evaluations", "unstable", "wall_s",
 ]
 
 
-def history_fields(extra: Sequence[str] = ()) -> list[str]:
-    """history.csv's columns: :data:`HISTORY_FIELDS`, then ``extra`` (e.g. a learner's)."""
-    fields = [*HISTORY_FIELDS, *extra]
+def history_fields(quantity: str, extra: Sequence[str] = ()) -> list[str]:
+    """history.csv's columns: :data:`HISTORY_FIELDS` with ``quantity`` (the morphology's growth
+    quantity, e.g. ``leg_length_m``) after ``stage``, then ``extra`` (e.g. a learner's)."""
+    fields = [*HISTORY_FIELDS[:2], quantity, *HISTORY_FIELDS[2:], *extra]
     clashes = sorted({f for f in fields if fields.count(f) > 1})
     if clashes:
         raise ValueError(f"history.csv columns named twice: {', '.join(clashes)}")
@@ -159,7 +161,7 @@ class RunDir:
     def history(self) -> Path:
         return self.path / "history.csv"
 
-    def write_history(self, rows: list[dict], fields: Sequence[str] = HISTORY_FIELDS) -> None:
+    def write_history(self, rows: list[dict], fields: Sequence[str]) -> None:
         """Rewrite the whole history atomically (a few hundred rows: cheap, never torn).
 
         ``fields`` are the columns (:func:`history_fields`); a row lacking one (a checkpoint
@@ -173,7 +175,7 @@ class RunDir:
                 for row in rows:
                     writer.writerow(_cells(row, fields))
 
-    def append_history(self, row: dict, fields: Sequence[str] = HISTORY_FIELDS) -> int:
+    def append_history(self, row: dict, fields: Sequence[str]) -> int:
         """Add one generation's row (after :meth:`write_history` started the file, same ``fields``).
 
         Returns the file's size before the row, for :meth:`truncate_history`. A failed write

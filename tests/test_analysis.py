@@ -59,7 +59,7 @@ def write_job(job: Path, morph: str, until: int, seed: int, generations: int, fi
                      "best_ever": best, "median": best / 2, "mean": best / 2, "q25": best / 3, "q75": best / 1.5,
                      "evaluations": 6 * (g + 1), "unstable": 0, "wall_s": 0.01})
     run = RunDir(job)
-    run.write_history(rows)
+    run.write_history(rows, list(rows[0]))
     if finished:
         run.write_summary({"final_best": rows[-1]["best"], "generations": generations})
 

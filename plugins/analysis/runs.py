@@ -22,9 +22,12 @@ from pathlib import Path
 import yaml
 
 from morphdev.config import ConfigError
-from morphdev.rundir import HISTORY_FIELDS
+from morphdev.rundir import history_fields
 
 from . import variants
+
+# history.csv's columns in the paper's study: its robots' growth quantity is the leg length.
+HISTORY_FIELDS = history_fields("leg_length_m")
 
 # The paper's morphologies by leg count, for run directories written without Hydra's choices.
 _BY_LEGS = {4: "quadruped", 6: "hexapod", 8: "octopod"}

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 
 from morphdev.body import Body
-from morphdev.morphology import Morphology
+from morphdev.morphology import GrowthQuantity, Morphology
 
 from . import compact, scene
 from .config import LeggedConfig
@@ -28,6 +28,9 @@ __all__ = ["LeggedConfig", "LeggedMorphology"]
 
 class LeggedMorphology(Morphology):
     """The paper's robots: ``legs`` = 4, 6, 8 (``morph=quadruped|hexapod|octopod``)."""
+
+    #: The paper's leg length (femur + tibia + extension), whatever ``grows`` is.
+    quantity = GrowthQuantity("leg_length_m", "m", "leg")
 
     def extension(self, stage: float) -> float:
         """Prismatic extension (m): grows with the stage only when ``grows`` is leg_length."""

@@ -15,3 +15,10 @@ def _recorder(config, **kwargs):
 @hookimpl
 def morphdev_register(registry):
     registry.add("recorder", "rerun", _recorder, config=RerunConfig)
+
+
+@hookimpl
+def morphdev_run_start(run):
+    """Record the run when its ``record`` group picks this recorder (``record.name: rerun``)."""
+    if run.plan.names.get("record") == "rerun":
+        _recorder(run.plan.configs["record"], run_dir=run.path, names=run.plan.names).attach(run)

@@ -2,8 +2,8 @@
 
 Layout of the recording:
 
-- timeline ``generation``: scalars ``fitness/best``, ``fitness/median``, ``body/leg_length_m``
-  every generation.
+- timeline ``generation``: scalars ``fitness/best``, ``fitness/median`` and the morphology's
+  growth quantity ``body/<name>`` (the legged family's ``body/leg_length_m``) every generation.
 - ``world/ground``: a static flat box.
 - ``episode/links``, ``episode/front_path``: the best individual's episode of each recorded
   generation, one ``Boxes3D`` per control step holding every link (one entity for all links
@@ -57,7 +57,8 @@ class RerunRecorder(Recorder):
         self.rec.set_time("generation", sequence=int(row["generation"]))
         self.rec.log("fitness/best", rr.Scalars(float(row["best"])))
         self.rec.log("fitness/median", rr.Scalars(float(row["median"])))
-        self.rec.log("body/leg_length_m", rr.Scalars(float(row["leg_length_m"])))
+        if self.quantity is not None:
+            self.rec.log(f"body/{self.quantity.name}", rr.Scalars(float(row[self.quantity.name])))
 
     def episode(self, generation: int, body: Body, trajectory: Trajectory) -> None:
         sizes = {link.name: np.asarray(link.size) / 2 for link in body.links}

@@ -134,9 +134,12 @@ def test_learner_columns_must_be_distinct_and_match_their_values():
     from morphdev.experiment import learner_values
     from morphdev.rundir import HISTORY_FIELDS, history_fields
 
-    assert history_fields(("species",)) == [*HISTORY_FIELDS, "species"]
+    assert history_fields("leg_length_m", ("species",)) == [*HISTORY_FIELDS[:2], "leg_length_m",
+                                                            *HISTORY_FIELDS[2:], "species"]
     with pytest.raises(ValueError, match="best"):
-        history_fields(("best",))  # would overwrite the core's column
+        history_fields("leg_length_m", ("best",))  # would overwrite the core's column
+    with pytest.raises(ValueError, match="stage"):
+        history_fields("stage")  # a growth quantity named like a core column
 
     class Liar:
         history_columns = ("species", "sigma")

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from morphdev.body import Body, Joint, Link
 from morphdev.config import ConfigError, bounded
-from morphdev.morphology import Morphology
+from morphdev.morphology import GrowthQuantity, Morphology
 
 # Edge name, outward direction (x, y) of its legs.
 EDGES = (("front", (1.0, 0.0)), ("back", (-1.0, 0.0)), ("left", (0.0, 1.0)), ("right", (0.0, -1.0)))
@@ -58,6 +58,9 @@ class SpiderConfig:
 
 class SpiderMorphology(Morphology):
     """A spider-like robot whose legs point out of all four edges of a square body."""
+
+    #: What growth_quantity measures: history.csv's column, and the progress line's "leg ... m".
+    quantity = GrowthQuantity("leg_length_m", "m", "leg")
 
     def extension(self, stage: float) -> float:
         return float(min(max(stage, 0.0), 1.0) * self.config.stroke)
