@@ -10,13 +10,14 @@ Conventions:
 - ``Link.center`` is the box centre in the link's own frame; ``Link.size`` its full extents.
 - ``Joint.axis`` is a unit vector in the parent frame (= the child frame at zero).
 - A joint whose ``role`` is ``"control"`` is driven by the learner's controller (one
-  controller output each, in ``Body.controlled`` order); a ``"growth"`` joint is held at
-  ``Body.extension`` by a position servo (the growth setpoint).
+  controller output each, in ``Body.controlled`` order); a ``"growth"`` joint is held by a
+  position servo at its growth setpoint, :meth:`Body.setpoint` (``Body.setpoints`` names
+  the joints that have their own; every other growth joint is held at ``Body.extension``).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Literal, Mapping
 
 import numpy as np
 
@@ -85,6 +86,11 @@ class Body:
     point's start x in the robot's own world frame (the authors' scenes put the head at
     x = 0.16 m for every robot): fitness ``head_x`` is ``front_x0`` plus the forward
     displacement. Backends always start the root at x = y = 0.
+
+    Growth joints start at and are held at their setpoints (m, or rad for a revolute growth
+    joint): ``setpoints`` maps a growth joint's name to its own; ``extension`` is that of
+    every growth joint not in ``setpoints`` (a body whose growth joints all move alike, as
+    the legged family's, needs only ``extension``).
     """
 
     name: str
@@ -96,6 +102,13 @@ class Body:
     friction: float = 1.0
     front_x0: float = 0.0
     params: dict = field(default_factory=dict, compare=False, hash=False)
+    setpoints: Mapping[str, float] = field(default_factory=dict, hash=False)
+
+    def __post_init__(self) -> None:
+        growth = {j.name for j in self.growth_joints}
+        unknown = sorted(set(self.setpoints) - growth)
+        if unknown:
+            raise ValueError(f"Body {self.name}: setpoints for {unknown}, which are not growth joints")
 
     @property
     def root(self) -> Link:
@@ -113,7 +126,18 @@ class Body:
 
     @property
     def growth_joints(self) -> list[Joint]:
+        """The joints held at their growth setpoints, in link order."""
         return [j for _, j in self.joints if j.role == "growth"]
+
+    def setpoint(self, joint: Joint | str) -> float:
+        """The position growth joint ``joint`` (or its name) starts at and is held at."""
+        name = joint if isinstance(joint, str) else joint.name
+        return float(self.setpoints.get(name, self.extension))
+
+    @property
+    def growth_setpoints(self) -> list[float]:
+        """Every growth joint's setpoint, in :attr:`growth_joints` order (what backends hold)."""
+        return [self.setpoint(j) for j in self.growth_joints]
 
     @property
     def n_controls(self) -> int:
@@ -146,11 +170,12 @@ class Body:
 
     def key(self) -> tuple:
         """A hashable identity of the whole body, its start state included."""
-        return (self.name, self.links, self.start_height, self.extension, self.front, self.friction, self.front_x0)
+        return (self.name, self.links, self.start_height, self.extension, self.front, self.friction, self.front_x0,
+                tuple(sorted(self.setpoints.items())))
 
     def structure_key(self, *settable: str) -> tuple:
         """A hashable identity of what a compiled model is built from: ``key()`` without the
-        start state (``start_height``, ``extension``), which a backend sets per episode.
+        start state (``start_height``, ``extension``, ``setpoints``), which a backend sets per episode.
 
         ``settable`` names :class:`Joint` fields (e.g. ``"lower"``, ``"upper"``,
         ``"max_effort"``) that the caller writes into its compiled model itself; they are

@@ -94,9 +94,9 @@ class Simulator(ABC):
         """Run one episode per row of ``targets`` [P, control_steps, body.n_controls] (rad).
 
         Each episode starts from the body's start pose: root at ``body.start_height``, all
-        controlled joints at 0, growth joints at ``body.extension`` (position and target).
-        Target ``targets[p, k]`` is applied during control step k. Must never raise on a
-        physics blow-up: mark the episode in ``unstable`` instead.
+        controlled joints at 0, growth joints at their setpoints (``body.growth_setpoints``,
+        position and target). Target ``targets[p, k]`` is applied during control step k. Must
+        never raise on a physics blow-up: mark the episode in ``unstable`` instead.
         """
 
     @abstractmethod

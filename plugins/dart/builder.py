@@ -187,6 +187,6 @@ def pose(cb: CompiledBody, body: Body) -> None:
     # Free joint coordinates are [rotation vector, translation]: root at start height.
     q0[3:6] = np.asarray(body.root.origin, dtype=float)
     q0[5] = body.start_height
-    q0[cb.growth_dofs] = body.extension
+    q0[cb.growth_dofs] = body.growth_setpoints
     cb.q0 = q0
     cb.posed = body.key()

@@ -58,7 +58,7 @@ class Compiled:
     compiled_center: np.ndarray  # its stat.center then
     scratch: mujoco.MjData  # for mj_setConst and the gains' inertia, never an episode's
     initial_qpos: np.ndarray | None = None  # the start pose (root raised, growth joints extended)
-    initial_ctrl: np.ndarray | None = None  # controlled targets 0, growth targets = extension
+    initial_ctrl: np.ndarray | None = None  # controlled targets 0, growth targets = their setpoints
     gains: np.ndarray | None = None  # V-REP servo: k of each servoed joint at the start pose
     posed: tuple | None = None  # body.key() of the body the model holds
 
@@ -119,9 +119,9 @@ def pose(c: Compiled, body: Body, config: MujocoConfig) -> None:
 
     qpos = m.qpos0.copy()
     qpos[c.root_qpos : c.root_qpos + 7] = [0.0, 0.0, body.start_height, 1.0, 0.0, 0.0, 0.0]
-    qpos[c.growth_qpos] = body.extension
+    qpos[c.growth_qpos] = body.growth_setpoints
     ctrl = np.zeros(m.nu)
-    ctrl[body.n_controls : n] = body.extension
+    ctrl[body.n_controls : n] = body.growth_setpoints
     c.gains = None
     if config.servo == "vrep":
         stiffness = np.r_[np.full(body.n_controls, config.vrep_stiffness),

@@ -87,8 +87,8 @@ def load(p, cid: int, body: Body) -> Model:
     growth = [index[j.name] for j in body.growth_joints]
     for i in control:
         p.resetJointState(uid, i, 0.0, 0.0, physicsClientId=cid)
-    for i in growth:
-        p.resetJointState(uid, i, body.extension, 0.0, physicsClientId=cid)
+    for i, setpoint in zip(growth, body.growth_setpoints):
+        p.resetJointState(uid, i, setpoint, 0.0, physicsClientId=cid)
     return Model(
         structure=body.structure_key(*SETTABLE), posed=body.key(), uid=uid, state=_save(p, cid),
         links=[l.name for l in body.links], control=control, growth=growth,
@@ -118,8 +118,8 @@ def pose(p, cid: int, m: Model, body: Body) -> None:
         m.uid, (ox + cx, oy + cy, body.start_height + cz), (0.0, 0.0, 0.0, 1.0), physicsClientId=cid)
     for i in m.control:
         p.resetJointState(m.uid, i, 0.0, 0.0, physicsClientId=cid)
-    for i in m.growth:
-        p.resetJointState(m.uid, i, body.extension, 0.0, physicsClientId=cid)
+    for i, setpoint in zip(m.growth, body.growth_setpoints):
+        p.resetJointState(m.uid, i, setpoint, 0.0, physicsClientId=cid)
     for _, j in body.joints:
         p.changeDynamics(m.uid, m.joint_index[j.name], jointLowerLimit=j.lower, jointUpperLimit=j.upper,
                          physicsClientId=cid)

@@ -126,11 +126,11 @@ class PybulletSimulator(Simulator):
         p, cid = self._p, self._cid
         p.restoreState(m.state, physicsClientId=cid)
         if m.growth and self._vrep:
-            self._vrep_servos(m, m.growth, [body.extension] * len(m.growth), m.growth_effort, m.growth_velocity)
+            self._vrep_servos(m, m.growth, body.growth_setpoints, m.growth_effort, m.growth_velocity)
         elif m.growth:
             p.setJointMotorControlArray(
                 m.uid, m.growth, p.POSITION_CONTROL,
-                targetPositions=[body.extension] * len(m.growth), targetVelocities=[0.0] * len(m.growth),
+                targetPositions=body.growth_setpoints, targetVelocities=[0.0] * len(m.growth),
                 forces=m.growth_effort, positionGains=[self._kp_pri] * len(m.growth),
                 velocityGains=[self.config.velocity_gain] * len(m.growth), physicsClientId=cid,
             )
