@@ -70,6 +70,9 @@ def compose(overrides: list[str]):
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
 
+    from morphdev.registry import use_plugin_configs
+
+    use_plugin_configs()  # the plugins' schemas and option files, as the CLI sees them
     with initialize_config_module(config_module="morphdev_conf", version_base="1.3"):
         return hydra_compose(config_name="config", overrides=overrides)
 

@@ -6,7 +6,7 @@ Used as an MkDocs hook (``hooks:`` in mkdocs.yml): while the site is built, the 
     <!-- morphdev:hook-reference -->       every hookspec and plugin interface
 
 in a page's Markdown are replaced by text generated from the schema dataclasses (their
-``bounded`` ranges and help texts), the YAML options in ``conf/`` and the docstrings of
+``bounded`` ranges and help texts), the options the plugins ship (as Hydra composes them) and the docstrings of
 ``morphdev/hookspecs.py`` and the interface classes. ``python docs/gen_reference.py config``
 (or ``hooks``) prints a section.
 
@@ -107,10 +107,30 @@ def _table(rows: list[str]) -> str:
 
 
 def _options(group: str) -> dict[str, dict]:
-    """The YAML options of ``conf/<group>/``: option name -> its keys."""
+    """The options of ``group`` (wherever a plugin ships them), each composed by Hydra from
+    its schema and its file: option name -> its section."""
+    from hydra import compose, initialize_config_module
+    from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import OmegaConf
+
+    from morphdev.cli import CONFIG_MODULE
+    from morphdev.registry import use_plugin_configs
+
+    use_plugin_configs()
     out = {}
-    for path in sorted((CONF / group).glob("*.yaml")):
-        out[path.stem] = yaml.safe_load(path.read_text()) or {}
+    GlobalHydra.instance().clear()
+    try:
+        with initialize_config_module(config_module=CONFIG_MODULE, version_base="1.3"):
+            loader = GlobalHydra.instance().config_loader()
+            for option in loader.get_group_options(group):
+                try:
+                    cfg = compose(config_name="config", overrides=[f"{group}={option}"])
+                except Exception as err:
+                    _problem(f"config reference: {group}={option} does not compose: {str(err).splitlines()[0]}")
+                    continue
+                out[option] = OmegaConf.to_container(cfg[group], resolve=True)
+    finally:
+        GlobalHydra.instance().clear()
     return out
 
 
@@ -143,8 +163,9 @@ def config_reference() -> str:
                     "(`record=false` turns recording off).", ""]
             options = {"(config.yaml)": {"name": "rerun"}}
         else:
-            out += [f"Choose with `{group}=<option>` (files `conf/{group}/<option>.yaml`); "
-                    f"each option names a registered {kind} (`name:`) and sets its keys.", "",
+            out += [f"Choose with `{group}=<option>` (files `conf/{group}/<option>.yaml` in the plugin "
+                    f"that ships it); each option extends a registered {kind}'s schema and sets the keys "
+                    "that differ.", "",
                     "| option | registered name | keys it sets apart from the defaults |", "|---|---|---|"]
         by_name: dict[str, list[str]] = {}
         for option, data in options.items():
@@ -154,7 +175,7 @@ def config_reference() -> str:
             try:
                 schema = registry.entry(kind, data.get("name", "?")).config
             except Exception:
-                _problem(f"config reference: conf/{group}/{option}.yaml names unknown {kind} {data.get('name')!r}")
+                _problem(f"config reference: {group}={option} names unknown {kind} {data.get('name')!r}")
                 continue
             defaults = {f.name: _default(f) for f in dataclasses.fields(schema)} if schema else {}
             changed = ", ".join(f"`{k}={_cell(v)[1:-1]}`" for k, v in data.items()

@@ -73,7 +73,7 @@ def help_text(overrides: list[str]) -> str:
 
     from .config import RunConfig, key_help
     from .experiment import GROUPS, plan
-    from .registry import get_registry
+    from .registry import SCHEMA_GROUP, get_registry
 
     GlobalHydra.instance().clear()
     try:
@@ -86,8 +86,9 @@ def help_text(overrides: list[str]) -> str:
                 fail(str(err))
             except Exception as err:
                 fail(str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__)
+            # the stored schemas are a group too (schema/<group>/<name>), not options to choose
             groups = [f"{g}: {', '.join(loader.get_group_options(g))}"
-                      for g in sorted(loader.list_groups("")) if g != "hydra"]
+                      for g in sorted(loader.list_groups("")) if g not in ("hydra", SCHEMA_GROUP)]
     finally:
         GlobalHydra.instance().clear()
     registry = get_registry()

@@ -1,8 +1,8 @@
 """Turn the command line into a validated plan before any work starts.
 
-Hydra composes the config; errors of composition (unknown option of a group, unknown key,
-bad override syntax) and of validation (types, ranges) become one line on stderr naming the
-key, the value and what to do (the closest key to a typo, the options where a key can be
+Hydra composes the config from the plugins' schemas and option files; errors of composition
+(unknown option of a group, unknown key, a value of the wrong type, bad override syntax) and
+of validation (ranges) become one line on stderr naming the key, the value and what to do (the closest key to a typo, the options where a key can be
 set), and exit code 2. ``HYDRA_FULL_ERROR=1`` re-raises with the traceback.
 
 The run's directory is chosen here: the same command continues its newest unfinished run
@@ -29,6 +29,7 @@ import tempfile
 from pathlib import Path
 
 from .config import ConfigError, FixedValue, close_match
+from .registry import SCHEMA_GROUP
 
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 74  # sysexits.h EX_IOERR
@@ -76,33 +77,12 @@ def exit_code(stop: KeyboardInterrupt) -> int:
 
 
 def searchpath_override(argv: list[str]) -> list[str]:
-    """Add every plugin's config directory to Hydra's search path (hook morphdev_config_dirs).
+    """Let Hydra see every plugin's configs: their schemas and option directories
+    (:func:`morphdev.registry.use_plugin_configs`). Returns ``argv`` unchanged."""
+    from .registry import use_plugin_configs
 
-    The directories go in through a Hydra ``SearchPathPlugin`` registered in this process, not
-    through a ``hydra.searchpath=`` override: Hydra 1.3.8 ignores a command-line search path
-    when it lists groups (``--help``, the option check of :func:`precheck`), and the override
-    would be saved in the run's ``overrides.yaml``. A user's own ``hydra.searchpath`` still
-    adds to these. Returns ``argv`` unchanged.
-    """
-    from .registry import config_dirs
-
-    dirs = [d if "://" in d else f"file://{d}" for d in config_dirs()]
-    if dirs:
-        _register_searchpath_plugin(dirs)
+    use_plugin_configs()
     return argv
-
-
-def _register_searchpath_plugin(dirs: list[str]) -> None:
-    from hydra.core.config_search_path import ConfigSearchPath
-    from hydra.core.plugins import Plugins
-    from hydra.plugins.search_path_plugin import SearchPathPlugin
-
-    class MorphdevPluginConfigs(SearchPathPlugin):
-        def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
-            for d in dirs:
-                search_path.append(provider="morphdev plugins", path=d)
-
-    Plugins.instance().register(MorphdevPluginConfigs)
 
 
 # Hydra's flags that take a value as the next argument (``--cfg job``).
@@ -181,7 +161,6 @@ def precheck(argv: list[str], fresh: bool = False) -> tuple[list[str], str | Non
                 parsed = OverridesParser.create().parse_overrides(overrides)
             except Exception as err:
                 fail(f"bad override: {_first_line(err)}")
-            _check_group_options(parsed, loader)
             sweeping = any(a in _MULTIRUN_FLAGS for a in argv)
             single = [ov.input_line for ov in parsed if not ov.is_sweep_override()]
             cfg = _compose(compose, single if sweeping else overrides, parsed, loader)
@@ -199,23 +178,33 @@ def precheck(argv: list[str], fresh: bool = False) -> tuple[list[str], str | Non
         GlobalHydra.instance().clear()
 
 
-def _check_group_options(parsed, loader) -> None:
-    groups = set(loader.list_groups(""))
-    for ov in parsed:
-        key = ov.key_or_group
-        if key in groups and not ov.is_delete() and ov.value() is not None:
-            value = ov.value()
-            options = loader.get_group_options(key)
-            if isinstance(value, str) and value not in options:
-                fail(f"{key}={value}: unknown option; known: {', '.join(options)}")
-
-
 def _compose(compose, overrides: list[str], parsed, loader):
     """The composed config; a composition error is one line (an unknown key names its closest match)."""
     try:
         return compose(config_name="config", overrides=overrides, return_hydra_config=True)
     except Exception as err:
-        fail(_unknown_key_line(compose, parsed, loader) or _first_line(err))
+        fail(_composition_line(err) or _unknown_key_line(compose, parsed, loader) or _first_line(err))
+
+
+def _composition_line(err: Exception) -> str | None:
+    """Hydra's own refusals as one line: an option its group lacks (Hydra lists the group's
+    options), a value of the wrong type for its schema (Hydra type-checks while it composes)."""
+    from hydra.errors import MissingConfigException
+    from omegaconf.errors import ValidationError
+
+    if isinstance(err, MissingConfigException) and err.missing_cfg_file:
+        group, _, option = err.missing_cfg_file.rpartition("/")
+        if group.split("/")[0] == SCHEMA_GROUP:  # an option file extends a schema no plugin registered
+            where = str(err).partition("In '")[2].partition("'")[0] or "an option"
+            return (f"{where}: extends the schema {err.missing_cfg_file}, which no loaded plugin registers "
+                    "(python -m morphdev.plugins lists the plugins and any that failed to load)")
+        return f"{group}={option}: unknown option; known: {', '.join(err.options or []) or 'none'}"
+    cause = err.__cause__
+    if isinstance(cause, ValidationError) and getattr(cause, "full_key", None):
+        if "is not Optional" in str(cause):
+            return f"{cause.full_key}=null: not allowed; the key needs a value"
+        return f"{cause.full_key}: {_first_line(cause)}"
+    return None
 
 
 def _unknown_key_line(compose, parsed, loader) -> str | None:

@@ -1,9 +1,12 @@
 """Typed configs with their allowed ranges, and the one-line errors for bad values.
 
 Every plugin describes its settings as a dataclass; each field's range lives beside it
-(``bounded(...)``). Hydra composes plain YAML; :func:`validate_section` merges a composed
-section into its dataclass with OmegaConf (types) and then checks the ranges, raising
-:class:`ConfigError` whose message names the key, the value and what is allowed.
+(``bounded(...)``). The registry stores each dataclass with Hydra's ConfigStore, and option
+files extend it, so Hydra checks the types while it composes. :func:`validate_section` is the
+one validation pass after that: it merges a section into its dataclass with OmegaConf (the
+types again, for sections built outside Hydra, e.g. ``registry.build`` with a plain dict) and
+then checks the ranges, raising :class:`ConfigError` whose message names the key, the value
+and what is allowed.
 """
 from __future__ import annotations
 

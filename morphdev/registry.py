@@ -1,11 +1,25 @@
 """The plugin manager: loads the ``morphdev`` entry points and holds factories by kind and name.
 
+Registering a factory with its schema dataclass also stores the schema with Hydra's
+``ConfigStore`` as ``schema/<group>/<name>`` (:func:`schema_node`), so that an option file
+extends it and lists only what differs::
+
+    defaults:
+      - /schema/morph/legged@_here_
+      - _self_
+    legs: 6
+
+Hydra then type-checks the option's keys and every override of them while it composes.
+:func:`use_plugin_configs` puts the plugins' option directories (hook
+``morphdev_config_dirs``) on Hydra's search path, built-ins and third parties alike.
+
 Environment variables (as datasette does):
 - ``MORPHDEV_TRACE_PLUGINS=1`` logs to stderr which plugins loaded and which hooks ran.
 - ``MORPHDEV_PLUGINS=a,b`` loads only the entry points named a and b.
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import warnings
@@ -19,6 +33,13 @@ from . import hookspecs
 from .config import ConfigError, validate_section
 
 KINDS = ("morphology", "growth", "simulator", "learner", "evaluator", "analyzer", "recorder")
+# The config section that names a part of each kind (the analyzer is configured by
+# ``python -m morphdev.analyze``, not by Hydra). ``record`` is a section of config.yaml.
+KIND_GROUPS = {"simulator": "sim", "morphology": "morph", "growth": "growth", "learner": "learner",
+               "evaluator": "evaluator", "recorder": "record"}
+# ConfigStore group under which the schemas are stored: ``schema/morph/legged``. A group of
+# its own, so that a config group's options stay exactly its option files.
+SCHEMA_GROUP = "schema"
 
 
 class UnknownNameError(ConfigError):
@@ -47,10 +68,19 @@ class Registry:
         self.failed: dict[str, str] = {}
 
     def add(self, kind: str, name: str, factory: Callable[..., Any], config: type | None = None) -> None:
-        """Register ``factory`` under ``kind``/``name`` with its schema dataclass ``config``."""
+        """Register ``factory`` under ``kind``/``name`` with its schema dataclass ``config``.
+
+        Storing the schema in Hydra's ConfigStore (``schema/<group>/<name>``) lets option files
+        extend it; a name registered again replaces the stored schema too.
+        """
         if kind not in KINDS:
             raise ValueError(f"unknown kind {kind!r}; known kinds: {', '.join(KINDS)}")
         self._entries[(kind, name)] = Entry(kind, name, factory, config, self._plugin, self._distribution)
+        if config is not None and kind in KIND_GROUPS:
+            from hydra.core.config_store import ConfigStore
+
+            ConfigStore.instance().store(group=f"{SCHEMA_GROUP}/{KIND_GROUPS[kind]}", name=name,
+                                         node=schema_node(config, name), provider=self._distribution)
 
     def names(self, kind: str) -> list[str]:
         return sorted(n for k, n in self._entries if k == kind)
@@ -79,6 +109,18 @@ class Registry:
         """Validate the config section and call the factory: ``factory(config, **kwargs)``."""
         cfg = self.config(kind, name, section, prefix or kind)
         return self.entry(kind, name).factory(cfg, **kwargs)
+
+
+def schema_node(schema: type, name: str) -> type:
+    """The node stored for a schema: its fields after one more, ``name``, defaulting to the
+    registered name (so an option file extending it needs no ``name:`` line, and a composed
+    section starts with the name of the part it builds)."""
+    fields = [("name", str, dataclasses.field(default=name))]
+    for f in dataclasses.fields(schema):
+        fields.append((f.name, f.type, dataclasses.field(default=f.default, default_factory=f.default_factory,
+                                                          metadata=f.metadata)))
+    # The schema's module resolves its string annotations (``from __future__ import annotations``).
+    return dataclasses.make_dataclass(schema.__name__, fields, namespace={"__module__": schema.__module__})
 
 
 def _trace(msg: str) -> None:
@@ -159,3 +201,36 @@ def config_dirs() -> list[str]:
     for result in get_plugin_manager().hook.morphdev_config_dirs():
         dirs.extend(str(d) for d in (result or []))
     return dirs
+
+
+_SEARCH_PATH_PLUGIN: type | None = None
+
+
+def use_plugin_configs() -> None:
+    """Let every Hydra composition of this process see the plugins' configs.
+
+    Registers (once) a Hydra ``SearchPathPlugin`` that, whenever Hydra builds its search path
+    (``hydra.main``, ``initialize_config_module``, ``--help``), builds the registry, which stores
+    every schema in the ConfigStore, and appends each plugin's config directory. A search-path
+    plugin rather than a ``hydra.searchpath=`` override: Hydra 1.3 ignores a command-line
+    search path when it lists a group's options (``--help``, the unknown-option error), and the
+    override would be saved in the run's ``overrides.yaml``. A user's own ``hydra.searchpath``
+    still adds to these.
+    """
+    global _SEARCH_PATH_PLUGIN
+    if _SEARCH_PATH_PLUGIN is not None:
+        return
+    from hydra.core.config_search_path import ConfigSearchPath
+    from hydra.core.plugins import Plugins
+    from hydra.plugins.search_path_plugin import SearchPathPlugin
+
+    class MorphdevPluginConfigs(SearchPathPlugin):
+        """The option directories of morphdev's plugins (hook ``morphdev_config_dirs``)."""
+
+        def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
+            get_registry()  # the schemas, in the ConfigStore before anything is composed
+            for d in config_dirs():
+                search_path.append(provider="morphdev plugins", path=d if "://" in d else f"file://{d}")
+
+    Plugins.instance().register(MorphdevPluginConfigs)
+    _SEARCH_PATH_PLUGIN = MorphdevPluginConfigs

@@ -11,6 +11,25 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 
+@pytest.fixture(autouse=True, scope="session")
+def plugin_configs():
+    """Tests compose with Hydra in-process: the plugins' schemas and option files must be
+    visible to it, as the command line makes them (morphdev.registry.use_plugin_configs)."""
+    from morphdev.registry import use_plugin_configs
+
+    use_plugin_configs()
+
+
+def shipped_option(group: str, option: str) -> dict:
+    """The shipped option ``group=option`` as a run gets it: its plugin's schema and its option
+    file, composed by Hydra; the section, ``name`` included."""
+    from omegaconf import OmegaConf
+
+    from morphdev.replay import compose_config
+
+    return OmegaConf.to_container(compose_config([f"{group}={option}"])[group], resolve=True)
+
+
 def run_cli(*args: str, cwd: Path, env: dict | None = None, timeout: float = 300, module: str = "morphdev"):
     """Run ``python -m morphdev`` in a subprocess; return the CompletedProcess."""
     full_env = {**os.environ, **(env or {})}

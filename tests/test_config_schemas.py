@@ -9,14 +9,21 @@ change). Each entry is compared as JSON text, so an int that became a float (``1
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
 import pytest
+import yaml
+
+from tests.conftest import run_cli
 
 DATA = Path(__file__).resolve().parent / "data" / "composed_configs.json"
 GROUPS = ("sim", "morph", "growth", "learner", "evaluator")
 EXPERIMENTS = ("paper", "paper_small")
+# Keys a schema gained after the fixture was made, with their default as JSON: a new key with
+# its default changes nothing that ran before; anything else in a composed config must not move.
+ADDED_SINCE = {"learner.closed_loop": "false"}
 
 
 def _compose_all() -> dict[str, dict]:
@@ -68,16 +75,32 @@ def _expected() -> dict[str, dict]:
     return json.loads(DATA.read_text())
 
 
+def _flat(data, prefix: str = "") -> dict[str, str]:
+    """``{"a.b": "<value as JSON>"}``: each leaf as JSON text (types included)."""
+    if isinstance(data, dict):
+        out = {}
+        for k, v in data.items():
+            out.update(_flat(v, f"{prefix}.{k}" if prefix else str(k)))
+        return out
+    return {prefix: json.dumps(data, sort_keys=True)}
+
+
 @pytest.mark.parametrize("line", sorted(_expected()))
 def test_composed_config_unchanged(composed, line):
     want, got = _expected()[line], composed[line]
-    assert json.dumps(got["config"], sort_keys=True) == json.dumps(want["config"], sort_keys=True)
-    assert json.dumps(got["hydra"], sort_keys=True) == json.dumps(want["hydra"], sort_keys=True)
+    for part in ("config", "hydra"):
+        a, b = _flat(got[part]), _flat(want[part])
+        changed = {k: (a.get(k), b.get(k)) for k in sorted(set(a) | set(b))
+                   if a.get(k) != b.get(k) and not (k not in b and ADDED_SINCE.get(k) == a[k])}
+        assert not changed, f"{line}: {part} (now, before): {changed}"
 
 
 @pytest.mark.parametrize("line", sorted(_expected()))
 def test_help_unchanged(composed, line):
-    assert composed[line]["help"] == _expected()[line]["help"]
+    added = tuple(f"  {k}=" for k in ADDED_SINCE)
+    now, before = ([r for r in text.splitlines() if not r.startswith(added)]
+                   for text in (composed[line]["help"], _expected()[line]["help"]))
+    assert now == before
 
 
 def test_every_option_is_covered(composed):
@@ -88,3 +111,99 @@ if __name__ == "__main__":
     DATA.parent.mkdir(exist_ok=True)
     DATA.write_text(json.dumps(_compose_all(), indent=1, sort_keys=True) + "\n")
     print(f"wrote {DATA}", file=sys.stderr)
+
+
+# A third-party growth schedule whose option file lists only what differs from its schema.
+TAU_MODULE = '''
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from morphdev import hookimpl
+from morphdev.config import bounded
+from morphdev.growth import GrowthSchedule
+
+
+@dataclass
+class SaturatingConfig:
+    tau: float = bounded(20.0, gt=0.0, help="time constant (generations)")
+    until: int = bounded(60, ge=1, help="generation from which the body is fully grown")
+
+
+class SaturatingGrowth(GrowthSchedule):
+    def stage(self, generation: int) -> float:
+        return 1.0 if generation >= self.config.until else 1.0 - math.exp(-generation / self.config.tau)
+
+    def ends_at(self) -> int:
+        return self.config.until
+
+
+@hookimpl
+def morphdev_register(registry):
+    registry.add("growth", "saturating", SaturatingGrowth, config=SaturatingConfig)
+
+
+@hookimpl
+def morphdev_config_dirs():
+    return [str(Path(__file__).parent / "conf")]
+'''
+TAU_OPTION = """\
+defaults:
+  - /schema/growth/saturating@_here_
+  - _self_
+until: 30
+"""
+
+
+@pytest.fixture
+def tau_plugin(tmp_path) -> dict:
+    """The plugin as an installed distribution (its entry point in a dist-info) on PYTHONPATH."""
+    site = tmp_path / "site"
+    (site / "morphdev_tau" / "conf" / "growth").mkdir(parents=True)
+    (site / "morphdev_tau" / "__init__.py").write_text(TAU_MODULE)
+    (site / "morphdev_tau" / "conf" / "growth" / "saturating.yaml").write_text(TAU_OPTION)
+    info = site / "morphdev_tau-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: morphdev-tau\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text("[morphdev]\ntau = morphdev_tau\n")
+    return {"PYTHONPATH": os.pathsep.join(p for p in (str(site), os.environ.get("PYTHONPATH")) if p)}
+
+
+def test_an_option_listing_only_its_differences_can_be_overridden(tau_plugin, tmp_path):
+    """``growth.tau`` is not in the option file: its schema brings it, so it can be set."""
+    r = run_cli("growth=saturating", "growth.tau=5", "--cfg", "job", cwd=tmp_path, env=tau_plugin)
+    assert r.returncode == 0, r.stderr
+    growth = yaml.safe_load(r.stdout)["growth"]
+    assert growth == {"name": "saturating", "tau": 5.0, "until": 30}  # tau typed by the schema: 5 -> 5.0
+    r = run_cli("growth=saturating", "growth.tau=fast", "--cfg", "job", cwd=tmp_path, env=tau_plugin)
+    assert r.returncode == 2
+    assert r.stderr.strip() == ("morphdev: error: growth.tau: Value 'fast' of type 'str' could not be "
+                                "converted to Float")
+    r = run_cli("growth=saturating", "growth.tau=0", "--cfg", "job", cwd=tmp_path, env=tau_plugin)
+    assert r.returncode == 2 and r.stderr.strip() == "morphdev: error: growth.tau=0.0: must be > 0.0"
+    r = run_cli("growth=saturating", "growth.tua=5", cwd=tmp_path, env=tau_plugin)
+    assert r.returncode == 2 and r.stderr.strip() == (
+        "morphdev: error: growth.tua=5: growth=saturating has no key 'tua'; did you mean growth.tau?")
+
+
+def test_option_files_list_only_what_differs_from_their_schema():
+    """Every shipped option file extends its plugin's schema and sets no key to its default."""
+    import dataclasses
+
+    from morphdev.registry import KIND_GROUPS, SCHEMA_GROUP, config_dirs, get_registry
+
+    kinds = {group: kind for kind, group in KIND_GROUPS.items()}
+    files = [p for d in config_dirs() for p in sorted(Path(d).glob("*/*.yaml"))]
+    assert len(files) >= 19
+    for path in files:
+        data = yaml.safe_load(path.read_text()) or {}
+        group = path.parent.name
+        extends = [d for d in data.pop("defaults", []) if isinstance(d, str) and d.startswith(f"/{SCHEMA_GROUP}/")]
+        assert len(extends) == 1, f"{path}: extends no schema"
+        name = extends[0].removeprefix(f"/{SCHEMA_GROUP}/{group}/").removesuffix("@_here_")
+        schema = get_registry().entry(kinds[group], name).config
+        defaults = {f.name: f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+                    for f in dataclasses.fields(schema)}
+        same = [k for k, v in data.items() if k in defaults and defaults[k] == v]
+        assert not same, f"{path}: restates its schema's defaults: {same}"
+        assert set(data) <= set(defaults), f"{path}: keys its schema lacks: {set(data) - set(defaults)}"

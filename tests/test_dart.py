@@ -7,14 +7,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 pytest.importorskip("dartpy")
 
-from omegaconf import OmegaConf  # noqa: E402
 
 from morphdev.body import Body, Joint, Link  # noqa: E402
 from morphdev.episode import EpisodeConfig, fitness_from  # noqa: E402
@@ -23,8 +21,8 @@ from morphdev.testing.gaits import trot  # noqa: E402
 from morphdev.testing.kinematics import joint_positions  # noqa: E402
 from morphdev_plugins.dart.config import DartConfig  # noqa: E402
 from morphdev_plugins.dart.simulator import DartSimulator  # noqa: E402
+from tests.conftest import shipped_option  # noqa: E402
 
-CONF = Path(__file__).resolve().parents[1] / "conf" / "sim" / "dart.yaml"
 EP = EpisodeConfig()
 
 
@@ -45,7 +43,7 @@ def forward(result) -> np.ndarray:
 
 
 def test_registry_builds_from_the_shipped_config():
-    section = OmegaConf.to_container(OmegaConf.load(CONF))
+    section = shipped_option("sim", "dart")
     assert section["name"] == "dart"
     s = get_registry().build("simulator", "dart", section, prefix="sim", episode=EP)
     assert isinstance(s, DartSimulator)

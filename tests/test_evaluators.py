@@ -15,14 +15,13 @@ from pathlib import Path
 import numpy as np
 import psutil
 import pytest
-import yaml
 
 from morphdev.episode import EpisodeConfig
 from morphdev.evaluator import SimulatorSpec
 from morphdev.learner import Candidates
 from morphdev.registry import get_registry
 from morphdev_plugins.evaluators.slices import WorkerFailed, contiguous_slices
-from tests.conftest import ROOT
+from tests.conftest import shipped_option
 
 SHORT = EpisodeConfig(control_steps=10)  # 200 physics steps: the same code paths, faster
 
@@ -84,9 +83,9 @@ def mujoco_pool():
 def test_every_evaluator_is_registered_and_its_yaml_validates():
     reg = get_registry()
     assert {"serial", "batched", "pool", "ray", "auto"} <= set(reg.names("evaluator"))
-    for path in sorted((ROOT / "conf" / "evaluator").glob("*.yaml")):
-        section = yaml.safe_load(path.read_text())
-        assert section["name"] == path.stem
+    for option in ("auto", "batched", "pool", "ray", "serial"):
+        section = shipped_option("evaluator", option)
+        assert section["name"] == option
         reg.config("evaluator", section["name"], section, "evaluator")
 
 

@@ -94,14 +94,11 @@ def test_sigmoid_center_zero_is_the_reference_and_width_must_be_positive():
 
 
 def test_shipped_yaml_options_are_valid():
-    """conf/growth/{step,sigmoid,onset}.yaml compose into valid schedules."""
-    from pathlib import Path
+    """The shipped options growth=step, sigmoid and onset compose into valid schedules."""
+    from tests.conftest import shipped_option
 
-    import yaml
-
-    conf = Path(__file__).resolve().parents[1] / "conf" / "growth"
     for option in ("step", "sigmoid", "onset"):
-        data = yaml.safe_load((conf / f"{option}.yaml").read_text())
+        data = shipped_option("growth", option)
         assert data["name"] == option
         s = get_registry().build("growth", data.pop("name"), data, prefix="growth")
         assert s.stage(0) == 0.0 and s.stage(s.ends_at()) == 1.0

@@ -8,7 +8,6 @@ from dataclasses import fields
 
 import numpy as np
 import pytest
-import yaml
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -16,7 +15,7 @@ from morphdev.config import ConfigError  # noqa: E402
 from morphdev.episode import EpisodeConfig, fitness_from  # noqa: E402
 from morphdev.registry import get_registry  # noqa: E402
 from morphdev_plugins.mujoco.config import MujocoConfig  # noqa: E402
-from tests.conftest import ROOT  # noqa: E402
+from tests.conftest import shipped_option  # noqa: E402
 
 LEGS = {"quadruped": 4, "octopod": 8}
 
@@ -51,7 +50,7 @@ def trot(body, steps: int = 30, period: float = 6.0, amplitude: float = 0.6, dir
 def test_registered_config_and_yaml_match():
     entry = get_registry().entry("simulator", "mujoco")
     assert entry.config is MujocoConfig
-    shipped = yaml.safe_load((ROOT / "conf" / "sim" / "mujoco.yaml").read_text())
+    shipped = shipped_option("sim", "mujoco")
     assert shipped.pop("name") == "mujoco"
     defaults = MujocoConfig()
     assert shipped == {f.name: getattr(defaults, f.name) for f in fields(MujocoConfig)}

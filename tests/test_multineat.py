@@ -10,12 +10,11 @@ import sys
 
 import numpy as np
 import pytest
-import yaml
 
 from morphdev.config import ConfigError
 from morphdev.episode import EpisodeConfig, fitness_from, open_loop_inputs
 from morphdev.registry import get_registry
-from tests.conftest import ROOT, run_cli
+from tests.conftest import run_cli, shipped_option
 
 INPUTS = open_loop_inputs(EpisodeConfig())
 K = np.arange(INPUTS.shape[0])
@@ -107,7 +106,7 @@ def test_named_keys_and_params_override_the_table():
 def test_yaml_matches_schema():
     from morphdev_plugins.multineat import MultineatConfig
 
-    data = yaml.safe_load((ROOT / "conf" / "learner" / "multineat.yaml").read_text())
+    data = shipped_option("learner", "multineat")
     assert data.pop("name") == "multineat"
     defaults = MultineatConfig()
     assert set(data) == {f.name for f in dataclasses.fields(MultineatConfig)}

@@ -10,11 +10,9 @@ import dataclasses
 import json
 import math
 import random
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 neat = pytest.importorskip("neat")
 
@@ -25,8 +23,8 @@ from morphdev_plugins.neat import NeatConfig, NeatLearner  # noqa: E402
 from morphdev_plugins.neat.network import NeatCandidates, compile_genome, usigmoid_activation  # noqa: E402
 from morphdev_plugins.neat.state import genome_from_data, genome_to_data  # noqa: E402
 from neat.graphs import creates_cycle  # noqa: E402
+from tests.conftest import shipped_option  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
 INPUTS = open_loop_inputs(EpisodeConfig())  # [30, 2]: 2 sin(k), 1
 
 
@@ -74,7 +72,7 @@ def neat_outputs(learner: NeatLearner, genome, inputs: np.ndarray, activations: 
 
 # ---------------------------------------------------------------------------- config
 def test_yaml_matches_schema():
-    data = yaml.safe_load((ROOT / "conf" / "learner" / "neat.yaml").read_text())
+    data = shipped_option("learner", "neat")
     assert data.pop("name") == "neat"
     defaults = NeatConfig()
     assert set(data) == {f.name for f in dataclasses.fields(NeatConfig)}

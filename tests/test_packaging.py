@@ -1,4 +1,5 @@
-"""The Hydra config tree is found from a built wheel as well as from the editable install."""
+"""The Hydra config tree, and the option files the plugins ship, are found from a built wheel
+as well as from the editable install."""
 import site
 import subprocess
 import sys
@@ -39,7 +40,8 @@ def wheel_python(tmp_path_factory):
 def test_wheel_holds_the_config_tree_and_runs(wheel_python, tmp_path):
     python, target = wheel_python
     assert (target / "morphdev_conf" / "config.yaml").exists()
-    assert (target / "morphdev_conf" / "morph" / "octopod.yaml").exists()
+    assert (target / "morphdev_conf" / "experiment" / "paper.yaml").exists()
+    assert (target / "morphdev_plugins" / "legged" / "conf" / "morph" / "octopod.yaml").exists()
     where = subprocess.run([str(python), "-c", "import morphdev_conf, morphdev; print(morphdev_conf.__file__); print(morphdev.__file__)"],
                            capture_output=True, text=True, check=True, cwd=tmp_path).stdout.split()
     assert all(str(target) in w for w in where), where

@@ -174,7 +174,8 @@ def test_allow_list_loads_only_the_named_plugins(spider_path, tmp_path):
     plugins = {line.split()[2] for line in r.stdout.splitlines()[1:]}
     assert plugins == {"spider", "growth"}
     assert "[morphdev plugins] skipped mujoco (not in MORPHDEV_PLUGINS)" in r.stderr.splitlines()
-    # A run that needs an excluded plugin fails with the one-line error naming what is known.
+    # A run that needs an excluded plugin fails with the one-line error naming what is known:
+    # the options an excluded plugin ships are gone with it.
     r = run_cli("morph=spider", cwd=tmp_path, env={**with_plugin(spider_path), "MORPHDEV_PLUGINS": "spider,growth"})
     assert r.returncode == 2
-    assert re.fullmatch(r"morphdev: error: \w+\.name=\w+: unknown \w+; known: none", r.stderr.strip()), r.stderr
+    assert re.fullmatch(r"morphdev: error: \w+=\w+: unknown option; known: none", r.stderr.strip()), r.stderr

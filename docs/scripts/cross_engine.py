@@ -1,9 +1,9 @@
 """The cross-engine table: the fitness each physics backend gives to the same fixed gaits.
 
-For every gait of :data:`GAITS`, every morphology of ``conf/morph/*.yaml`` (the shipped
-configs) and the growth stages 1 (full leg length) and 0 (unrolled), each registered
+For every gait of :data:`GAITS`, every shipped morphology option (``morph=<option>``, as Hydra
+composes it) and the growth stages 1 (full leg length) and 0 (unrolled), each registered
 simulator runs one episode of the paper's protocol (``EpisodeConfig()``: 30 control steps
-of 100 ms, 5 ms physics) through ``simulate_batch`` with its shipped ``conf/sim`` section,
+of 100 ms, 5 ms physics) through ``simulate_batch`` with its shipped ``sim`` option,
 and the core scores it with ``morphdev.episode.fitness_from`` as ``fitness=forward`` (the
 front's forward displacement: a run's default ``head_x`` adds the head's start offset, the
 same on every engine). The numbers are the sim-to-sim gap a user inherits by changing
@@ -42,7 +42,6 @@ from morphdev.registry import get_registry
 from morphdev.testing.gaits import backward_sign
 
 ROOT = Path(__file__).resolve().parents[2]
-CONF_MORPH = ROOT / "conf" / "morph"
 DOC = ROOT / "docs" / "backends.md"
 CSV_PATH = ROOT / "docs" / "results" / "cross_engine.csv"
 BEGIN = "<!-- cross-engine:begin -->"
@@ -165,11 +164,16 @@ class Row:
     unstable: bool
 
 
-def morph_configs(names: Iterable[str] = MORPHS, conf_dir: Path = CONF_MORPH) -> dict[str, tuple[str, dict]]:
-    """The shipped morphology options: {option: (registry name, section without ``name``)}."""
+def morph_configs(names: Iterable[str] = MORPHS) -> dict[str, tuple[str, dict]]:
+    """The shipped morphology options as Hydra composes them (schema and option file):
+    {option: (registry name, section without ``name``)}."""
+    from omegaconf import OmegaConf
+
+    from morphdev.replay import compose_config
+
     out = {}
     for option in names:
-        section = yaml.safe_load((conf_dir / f"{option}.yaml").read_text())
+        section = OmegaConf.to_container(compose_config([f"morph={option}"]).morph, resolve=True)
         out[option] = (section.pop("name"), section)
     return out
 

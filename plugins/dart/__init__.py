@@ -5,6 +5,8 @@ is compiled (``builder.py``), not when the plugin registers.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from morphdev import hookimpl
 
 from .config import DartConfig
@@ -16,3 +18,9 @@ __all__ = ["DartConfig", "DartSimulator"]
 @hookimpl
 def morphdev_register(registry):
     registry.add("simulator", "dart", DartSimulator, config=DartConfig)
+
+
+@hookimpl
+def morphdev_config_dirs():
+    # conf/<group>/<option>.yaml beside this module, as a third-party plugin ships its options
+    return [str(Path(__file__).resolve().parent / "conf")]

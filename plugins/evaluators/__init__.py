@@ -7,6 +7,8 @@ Importing this package imports no engine and not Ray.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from morphdev import hookimpl
 
 from .config import AutoConfig, BatchedConfig, PoolConfig, RayConfig
@@ -44,3 +46,9 @@ def morphdev_register(registry):
     registry.add("evaluator", "pool", pool_evaluator, config=PoolConfig)
     registry.add("evaluator", "ray", ray_evaluator, config=RayConfig)
     registry.add("evaluator", "auto", auto_evaluator, config=AutoConfig)
+
+
+@hookimpl
+def morphdev_config_dirs():
+    # conf/<group>/<option>.yaml beside this module, as a third-party plugin ships its options
+    return [str(Path(__file__).resolve().parent / "conf")]

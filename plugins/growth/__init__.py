@@ -3,6 +3,8 @@
 business (the legged family: leg length, or range of motion / torque with ``morph.grows``)."""
 from __future__ import annotations
 
+from pathlib import Path
+
 from morphdev import hookimpl
 
 from .onset import OnsetConfig, OnsetGrowth
@@ -18,3 +20,9 @@ def morphdev_register(registry):
     registry.add("growth", "step", StepGrowth, config=StepConfig)
     registry.add("growth", "sigmoid", SigmoidGrowth, config=SigmoidConfig)
     registry.add("growth", "onset", OnsetGrowth, config=OnsetConfig)
+
+
+@hookimpl
+def morphdev_config_dirs():
+    # conf/<group>/<option>.yaml beside this module, as a third-party plugin ships its options
+    return [str(Path(__file__).resolve().parent / "conf")]

@@ -6,6 +6,8 @@ starting the CLI stay fast.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from morphdev import hookimpl
 
 from .config import EXPORT_FORMATS, MujocoConfig
@@ -36,3 +38,9 @@ def __getattr__(name: str):
 @hookimpl
 def morphdev_register(registry):
     registry.add("simulator", "mujoco", mujoco_simulator, config=MujocoConfig)
+
+
+@hookimpl
+def morphdev_config_dirs():
+    # conf/<group>/<option>.yaml beside this module, as a third-party plugin ships its options
+    return [str(Path(__file__).resolve().parent / "conf")]

@@ -5,6 +5,8 @@ then fails with a message naming the extra ``morphdev[multineat]``.
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from morphdev import hookimpl
 
 from .config import MultineatConfig
@@ -16,3 +18,9 @@ __all__ = ["GenomeCandidates", "MultineatConfig", "MultineatLearner"]
 @hookimpl
 def morphdev_register(registry):
     registry.add("learner", "multineat", MultineatLearner, config=MultineatConfig)
+
+
+@hookimpl
+def morphdev_config_dirs():
+    # conf/<group>/<option>.yaml beside this module, as a third-party plugin ships its options
+    return [str(Path(__file__).resolve().parent / "conf")]

@@ -4,6 +4,8 @@ pybullet itself is imported only when a simulator is built, so listing plugins s
 """
 from __future__ import annotations
 
+from pathlib import Path
+
 from morphdev import hookimpl
 
 from .config import PybulletConfig
@@ -15,3 +17,9 @@ __all__ = ["PybulletConfig", "PybulletSimulator"]
 @hookimpl
 def morphdev_register(registry):
     registry.add("simulator", "pybullet", PybulletSimulator, config=PybulletConfig)
+
+
+@hookimpl
+def morphdev_config_dirs():
+    # conf/<group>/<option>.yaml beside this module, as a third-party plugin ships its options
+    return [str(Path(__file__).resolve().parent / "conf")]

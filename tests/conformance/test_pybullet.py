@@ -3,11 +3,9 @@ from __future__ import annotations
 
 import dataclasses
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 pytest.importorskip("pybullet")
 
@@ -16,8 +14,8 @@ from morphdev.episode import EpisodeConfig  # noqa: E402
 from morphdev.registry import get_registry  # noqa: E402
 from morphdev.testing.gaits import trot  # noqa: E402
 from morphdev.testing.kinematics import joint_positions  # noqa: E402
+from tests.conftest import shipped_option  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
 SHORT = EpisodeConfig(control_steps=8)
 
 
@@ -35,7 +33,7 @@ def _targets(body, n: int, seed: int = 0) -> np.ndarray:
 
 
 def test_config_file_matches_the_schema_and_builds():
-    section = yaml.safe_load((ROOT / "conf" / "sim" / "pybullet.yaml").read_text())
+    section = shipped_option("sim", "pybullet")
     assert section["name"] == "pybullet"
     from morphdev_plugins.pybullet import PybulletConfig
 

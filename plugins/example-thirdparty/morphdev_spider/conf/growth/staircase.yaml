@@ -1,4 +1,6 @@
 # Staircase growth (morphdev-spider): `steps` equal jumps of the stage, full at `until`.
-name: staircase
-until: 60
-steps: 3
+# The schema StaircaseConfig (registered as growth `staircase`) holds every key and its
+# default; this option sets none apart from them.
+defaults:
+  - /schema/growth/staircase@_here_
+  - _self_

@@ -1,3 +1,0 @@
-# One simulator in the main process, one episode after another.
-name: serial
-workers: 1

@@ -1,3 +1,0 @@
-# The reference ("no development"): full-length legs from generation 0.
-name: none
-until: 0
