@@ -10,7 +10,7 @@ PY := $(VENV)/bin/python
 TORCH := torch==2.13.0
 ARGS ?=
 
-.PHONY: run test cluster-test docs bench clean
+.PHONY: run test test-fast cluster-test docs bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,10 @@ run: $(VENV)/.installed
 
 test: $(VENV)/.installed
 	$(PY) -m pytest -q $(ARGS)
+
+# The development subset: every test not marked slow (no subprocess, no real run), under a minute.
+test-fast: $(VENV)/.installed
+	$(PY) -m pytest -q -m "not slow" $(ARGS)
 
 cluster-test: $(VENV)/.installed
 	tests/cluster/run.sh $(PY) $(ARGS)

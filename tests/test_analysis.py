@@ -105,6 +105,7 @@ def analyze(source: Path, out: Path, **settings):
     return analyzer.analyze(source, out, log=lambda *a: None)
 
 
+@pytest.mark.slow
 def test_stats_match_scipy_and_left_out_runs_are_listed(analyzed):
     out = analyzed[0]
     rows = {(r["morph"], int(r["until"])): r for r in read_csv(out / "stats.csv")}
@@ -143,6 +144,7 @@ def test_stats_match_scipy_and_left_out_runs_are_listed(analyzed):
     assert {r["status"] for r in runs if r["run"] in ("5", "9")} == {"missing", "incomplete"}
 
 
+@pytest.mark.slow
 def test_figures_are_valid_png_and_svg(analyzed):
     out, files = analyzed
     names = {p.name for p in files}
@@ -156,6 +158,7 @@ def test_figures_are_valid_png_and_svg(analyzed):
     assert matplotlib.image.imread(out / "fig3_quadruped.png").ndim == 3
 
 
+@pytest.mark.slow
 def test_claims_table_is_generated(analyzed):
     out = analyzed[0]
     claims = {c["claim"]: c for c in read_csv(out / "claims.csv")}
@@ -170,6 +173,7 @@ def test_claims_table_is_generated(analyzed):
     assert "- power:" not in (out / "report.md").read_text()
 
 
+@pytest.mark.slow
 def test_report_regenerates_from_runs_csv(analyzed, tmp_path):
     first, second = analyzed[0], tmp_path / "second"
     second.mkdir()
@@ -179,6 +183,7 @@ def test_report_regenerates_from_runs_csv(analyzed, tmp_path):
         assert (second / name).read_text() == (first / name).read_text(), name
 
 
+@pytest.mark.slow
 def test_cli_progress_and_one_line_error(sweep, tmp_path):
     ok = subprocess.run([sys.executable, "-m", "morphdev.analyze", str(sweep), "--out", str(tmp_path / "cli"),
                          "--set", "formats=[png]"],
@@ -197,6 +202,7 @@ def test_cli_progress_and_one_line_error(sweep, tmp_path):
     assert unknown.returncode == 2 and "unknown analyzer; known: paper" in unknown.stderr
 
 
+@pytest.mark.slow
 def test_core_entry_imports_no_scipy_or_matplotlib():
     code = "import sys, morphdev.analyze; assert not {'scipy', 'matplotlib'} & set(sys.modules), sorted(sys.modules)"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
@@ -248,6 +254,7 @@ def two_sweeps(tmp_path_factory) -> tuple[Path, Path]:
     return a, b
 
 
+@pytest.mark.slow
 def test_each_variant_has_its_own_reference_and_holm_family(two_learners, tmp_path):
     files = analyze(two_learners, tmp_path)
     rows = {(r["variant"], int(r["until"])): r for r in read_csv(tmp_path / "stats.csv")}
@@ -291,6 +298,7 @@ def test_each_variant_has_its_own_reference_and_holm_family(two_learners, tmp_pa
     assert {p.name for p in files} >= {"fig2_quadruped.png", "fig3_quadruped.png", "fig4.png"}
 
 
+@pytest.mark.slow
 def test_a_missing_job_keeps_its_variant(two_learners, tmp_path):
     sweep = tmp_path / "sweep"
     shutil.copytree(two_learners, sweep)
@@ -307,6 +315,7 @@ def test_a_missing_job_keeps_its_variant(two_learners, tmp_path):
     assert f"| {gone.name} | quadruped | learner=neat | 2 | {seed} | missing |" in report
 
 
+@pytest.mark.slow
 def test_separate_sweeps_analyzed_together(two_sweeps, tmp_path):
     a, b = two_sweeps
     done = analyze_cli(a, b, "--out", tmp_path / "both", "--set", "formats=[png]", cwd=tmp_path)
@@ -338,6 +347,7 @@ def test_separate_sweeps_analyzed_together(two_sweeps, tmp_path):
     assert wide > 1.7 * matplotlib.image.imread(tmp_path / "a" / "fig2_quadruped.png").shape[1]
 
 
+@pytest.mark.slow
 def test_by_names_a_variant_key_and_bad_sources_are_one_line(two_sweeps, tmp_path):
     a, _ = two_sweeps
     done = analyze_cli(a, "--by", "learner", "--out", tmp_path / "by", "--set", "formats=[png]", cwd=tmp_path)
@@ -355,6 +365,7 @@ def test_by_names_a_variant_key_and_bad_sources_are_one_line(two_sweeps, tmp_pat
         assert bad.stderr.strip().count("\n") == 0
 
 
+@pytest.mark.slow
 def test_growth_none_reference_serves_every_schedule(tmp_path):
     """growth=none (reference) is no variant; onset and linear growth each test against it."""
     for seed in SEEDS:
@@ -376,6 +387,7 @@ def test_growth_none_reference_serves_every_schedule(tmp_path):
     assert "its reference is growth=none" in (tmp_path / "out" / "report.md").read_text()
 
 
+@pytest.mark.slow
 def test_settings_that_change_no_result_are_no_variants_and_unswept_differences_are_noted(tmp_path):
     """evaluator.workers differs (ignored); episode.fitness differs without an override (noted)."""
     for until in UNTILS:
@@ -394,6 +406,7 @@ def test_settings_that_change_no_result_are_no_variants_and_unswept_differences_
     assert {r["n"] for r in rows} == {"3"}
 
 
+@pytest.mark.slow
 def test_an_old_runs_csv_without_variant_columns_loads(analyzed, tmp_path):
     from morphdev_plugins.analysis.runs import read_runs_csv
 
@@ -419,6 +432,7 @@ def test_smallest_p_is_two_over_the_number_of_orderings(n1, n2):
     assert smallest_p(n1, n2) == pytest.approx(min(1.0, 2 / comb(n1 + n2, n1)), rel=1e-9)
 
 
+@pytest.mark.slow
 def test_two_seeds_three_generations_cannot_tell(tmp_path):
     """The newcomer's design through the CLI: no claim of it reads holds or not significant."""
     sweep = real_sweep(tmp_path / "sweep", "growth.until=0,1,60", "seed=range(2)")
@@ -436,6 +450,7 @@ def test_two_seeds_three_generations_cannot_tell(tmp_path):
     assert f"| quadruped: other G worse or not significant | p > 0.05 | G=1: p = " in report
 
 
+@pytest.mark.slow
 def test_three_seeds_per_variant_cannot_tell(two_learners, tmp_path):
     analyze(two_learners, tmp_path, formats=["png"])
     claims = {(c["variant"], c["claim"]): c["verdict"] for c in read_csv(tmp_path / "claims.csv")}
@@ -444,6 +459,7 @@ def test_three_seeds_per_variant_cannot_tell(two_learners, tmp_path):
             "cannot tell: the design cannot reach p < 0.05 (n = 3 per group)"
 
 
+@pytest.mark.slow
 def test_growth_past_the_last_generation_cannot_tell_with_enough_seeds(tmp_path):
     for until in (0, 2, 60):
         for seed in SEEDS:
@@ -507,6 +523,7 @@ def test_fig4_legend_covers_no_box():
     assert [t.get_text() for t in fig.legends[0].get_texts()] == ["quadruped", "hexapod", "octopod"]
 
 
+@pytest.mark.slow
 def test_a_garbage_line_in_a_history_is_one_line_naming_the_file(tmp_path):
     sweep = tmp_path / "sweep"
     for i, until in enumerate((0, 60)):

@@ -52,6 +52,7 @@ def test_mujoco_world_gravity_and_friction():
     assert model.opt.timestep == 0.005
 
 
+@pytest.mark.slow
 def test_multineat_start_genome_is_two_inputs_fully_connected_to_2n_sigmoid_outputs():
     pytest.importorskip("multineat", reason="learner=multineat needs the multineat package")
     from morphdev.experiment import N_INPUTS

@@ -8,6 +8,8 @@ import pytest
 
 from tests.conftest import ROOT
 
+pytestmark = pytest.mark.slow  # runs the benchmark in a subprocess
+
 pytest.importorskip("mujoco")
 
 

@@ -4,6 +4,8 @@ import json
 
 import pytest
 
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
+
 TINY = ("generations=3", "learner.population=6")
 
 

@@ -37,6 +37,7 @@ def generation(learner):
     return cand.batch.theta.cpu().numpy().copy(), out
 
 
+@pytest.mark.slow
 def test_registers_without_importing_torch_or_cma():
     code = ("import sys, morphdev_plugins.cmaes; from morphdev.registry import get_registry; "
             "assert 'cmaes' in get_registry().names('learner'); "
@@ -61,6 +62,7 @@ def test_batched_forward_equals_per_individual_forward(section):
         np.testing.assert_allclose(out[i], cand.batch.forward_one(i, INPUTS), rtol=0, atol=tol)
 
 
+@pytest.mark.slow
 def test_same_seed_same_candidates_and_global_generators_untouched():
     np_state, torch_state = np.random.get_state()[1].copy(), torch.random.get_rng_state().clone()
     a, b, c = make(seed=3), make(seed=3), make(seed=4)
@@ -74,6 +76,7 @@ def test_same_seed_same_candidates_and_global_generators_untouched():
     assert torch.equal(torch.random.get_rng_state(), torch_state)
 
 
+@pytest.mark.slow
 def test_state_json_round_trip_continues_bit_identically():
     straight = make(seed=11)
     asked_straight = [generation(straight)[0] for _ in range(6)]
@@ -114,6 +117,7 @@ def test_load_state_refuses_another_learner():
         make(seed=1).load_state({"format": "something else"})
 
 
+@pytest.mark.slow
 def test_improves_on_a_deterministic_target():
     learner = make(seed=0, sigma=0.2)
     best = [score(generation(learner)[1]).max() for _ in range(11)]
@@ -149,6 +153,7 @@ def test_runs_on_gpu():
     np.testing.assert_allclose(cpu.ask().outputs(INPUTS), gpu.ask().outputs(INPUTS), atol=1e-9)
 
 
+@pytest.mark.slow
 def test_short_mujoco_run_improves():
     reg = get_registry()
     if "mujoco" not in reg.names("simulator"):

@@ -5,6 +5,8 @@ import pytest
 
 from morphdev.analyze import main as analyze_main
 
+pytestmark = pytest.mark.slow  # each test here analyzes a whole committed study
+
 RESULTS = Path(__file__).resolve().parents[1] / "docs" / "results"
 STUDIES = sorted(p.parent for p in RESULTS.glob("*/runs.csv"))
 

@@ -85,6 +85,7 @@ def _flat(data, prefix: str = "") -> dict[str, str]:
     return {prefix: json.dumps(data, sort_keys=True)}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("line", sorted(_expected()))
 def test_composed_config_unchanged(composed, line):
     want, got = _expected()[line], composed[line]
@@ -95,6 +96,7 @@ def test_composed_config_unchanged(composed, line):
         assert not changed, f"{line}: {part} (now, before): {changed}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("line", sorted(_expected()))
 def test_help_unchanged(composed, line):
     added = tuple(f"  {k}=" for k in ADDED_SINCE)
@@ -103,6 +105,7 @@ def test_help_unchanged(composed, line):
     assert now == before
 
 
+@pytest.mark.slow
 def test_every_option_is_covered(composed):
     assert sorted(composed) == sorted(_expected())
 
@@ -169,6 +172,7 @@ def tau_plugin(tmp_path) -> dict:
     return {"PYTHONPATH": os.pathsep.join(p for p in (str(site), os.environ.get("PYTHONPATH")) if p)}
 
 
+@pytest.mark.slow
 def test_an_option_listing_only_its_differences_can_be_overridden(tau_plugin, tmp_path):
     """``growth.tau`` is not in the option file: its schema brings it, so it can be set."""
     r = run_cli("growth=saturating", "growth.tau=5", "--cfg", "job", cwd=tmp_path, env=tau_plugin)

@@ -2,9 +2,12 @@
 import subprocess
 import sys
 
+import pytest
+
 HEAVY = ["mujoco", "pybullet", "dartpy", "neat", "MultiNEAT", "torch", "cma", "rerun", "ray"]
 
 
+@pytest.mark.slow
 def test_import_morphdev_loads_no_engine():
     code = (
         "import sys, morphdev, morphdev.experiment, morphdev.registry, morphdev.evaluator, morphdev.cli\n"

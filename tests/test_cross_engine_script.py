@@ -80,6 +80,7 @@ def test_trot_is_morphdev_testing_trot_where_lifts_are_mirrored(ce):
     assert np.array_equal(ce.GAITS["trot"](body, 30), trot(body, 30))
 
 
+@pytest.mark.slow
 def test_trot_keeps_its_heading_on_the_authors_hexapod(ce):
     # With one lift sign for both sides the hexapod's short-legged trot turned by roughly a
     # quarter to a half turn on every engine; mirrored, it keeps within a few degrees.
@@ -101,6 +102,7 @@ def test_trot_keeps_its_heading_on_the_authors_hexapod(ce):
             sim.close()
 
 
+@pytest.mark.slow
 def test_morph_configs_are_the_shipped_yaml(ce):
     configs = ce.morph_configs()
     assert list(configs) == ["quadruped", "hexapod", "octopod"]
@@ -108,6 +110,7 @@ def test_morph_configs_are_the_shipped_yaml(ce):
     assert all(kind == "legged" and "name" not in section for kind, section in configs.values())
 
 
+@pytest.mark.slow
 def test_one_gait_one_morph_every_importable_engine(ce, tmp_path):
     episode = replace(EpisodeConfig(), control_steps=5)
     sims = ce.build_simulators(ce.ENGINES, episode, log=lambda _: None)

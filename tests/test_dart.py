@@ -70,6 +70,7 @@ def test_world_is_cached_per_structure_and_set_per_body(quadruped):
     assert s.compiles == 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("stage", [0.0, 1.0])
 def test_stands_at_the_predicted_height(sim, quadruped, stage):
     body = quadruped.body(stage)
@@ -113,6 +114,7 @@ def test_45_degree_step_within_the_torque_cap(sim, quadruped):
         assert np.max(np.abs(probe.efforts)) <= joint.max_effort * (1 + 1e-9)
 
 
+@pytest.mark.slow
 def test_same_controls_repeat_within_1e9(quadruped):
     body = quadruped.body(0.5)
     rng = np.random.default_rng(7)
@@ -148,6 +150,7 @@ def test_a_forward_gait_moves_forward(sim, quadruped, stage):
     assert fit[0] > 0.1 and fit[1] < -0.1
 
 
+@pytest.mark.slow
 def test_random_controls_give_no_nan(sim, quadruped):
     rng = np.random.default_rng(0)
     for stage in (0.0, 1.0):
@@ -176,6 +179,7 @@ def test_a_blow_up_is_marked_unstable_not_raised():
     assert np.isnan(traj.positions[-1]).all()
 
 
+@pytest.mark.slow
 def test_threads_give_the_same_results(quadruped):
     body = quadruped.body(1.0)
     targets = body.targets_from_unit(np.random.default_rng(11).random((4, EP.control_steps, body.n_controls)))

@@ -30,12 +30,14 @@ def text_of(html: Path) -> str:
     return re.sub(r"<[^>]+>", "", html.read_text())
 
 
+@pytest.mark.slow
 def test_every_page_of_the_nav_is_built(site):
     for page in ("getting-started", "concepts", "configuration", "plugins", "morphology", "backends",
                  "learners", "study"):
         assert (site / page / "index.html").is_file(), page
 
 
+@pytest.mark.slow
 def test_configuration_reference_lists_every_builtin_key(site):
     from morphdev.registry import get_registry
 
@@ -56,6 +58,7 @@ def test_configuration_reference_lists_every_builtin_key(site):
         assert key in text
 
 
+@pytest.mark.slow
 def test_hook_reference_lists_every_hookspec(site):
     from morphdev import hookspecs
 
@@ -65,6 +68,7 @@ def test_hook_reference_lists_every_hookspec(site):
     assert "morphdev.simulator.Simulator" in text and "simulate_batch(" in text
 
 
+@pytest.mark.slow
 def test_generator_reports_nothing_missing():
     r = subprocess.run([sys.executable, str(ROOT / "docs" / "gen_reference.py"), "config"],
                        capture_output=True, text=True, timeout=120)
@@ -82,6 +86,7 @@ def plugin_files_from_docs() -> dict[str, str]:
     return files
 
 
+@pytest.mark.slow
 def test_the_plugin_written_from_the_docs_works(tmp_path):
     files = plugin_files_from_docs()
     assert set(files) == {"pyproject.toml", "morphdev_sqrt/__init__.py", "morphdev_sqrt/conf/growth/sqrt.yaml"}

@@ -80,6 +80,7 @@ def mujoco_pool():
 
 # -- registry, configs, auto --------------------------------------------------------------
 
+@pytest.mark.slow
 def test_every_evaluator_is_registered_and_its_yaml_validates():
     reg = get_registry()
     assert {"serial", "batched", "pool", "ray", "auto"} <= set(reg.names("evaluator"))
@@ -109,6 +110,7 @@ def test_slices_are_contiguous_and_cover_the_population():
 
 # -- same seed, same fitness ----------------------------------------------------------------
 
+@pytest.mark.slow
 def test_mujoco_every_evaluator_is_bitwise_serial(mujoco_pool):
     pytest.importorskip("mujoco")
     evs = {"serial": evaluator("serial", "mujoco"), "batched": evaluator("batched", "mujoco", workers=2),
@@ -135,6 +137,7 @@ def test_mujoco_every_evaluator_is_bitwise_serial(mujoco_pool):
                 ev.close()
 
 
+@pytest.mark.slow
 def test_pybullet_pool_is_bitwise_serial():
     pytest.importorskip("pybullet")
     b = body(4, 0.3)
@@ -148,6 +151,7 @@ def test_pybullet_pool_is_bitwise_serial():
         pool.close()
 
 
+@pytest.mark.slow
 def test_dart_pool_matches_serial_within_declared_tolerance():
     pytest.importorskip("dartpy")
     from morphdev_plugins.dart import DartSimulator
@@ -212,6 +216,7 @@ def _kill_worker_later(ev, index: int, delay: float, every: bool = False, stop: 
 FULL = EpisodeConfig()  # full episodes, so that a slice lasts long enough to be killed in
 
 
+@pytest.mark.slow
 def test_pool_worker_killed_mid_generation_is_restarted_and_its_slice_rerun():
     pytest.importorskip("mujoco")
     b = body(8, 1.0)
@@ -235,6 +240,7 @@ def test_pool_worker_killed_mid_generation_is_restarted_and_its_slice_rerun():
     assert_gone(before + after)
 
 
+@pytest.mark.slow
 def test_pool_worker_that_keeps_dying_fails_clearly_and_leaves_no_process():
     pytest.importorskip("mujoco")
     b = body(8, 1.0)
@@ -261,6 +267,7 @@ def test_pool_worker_that_keeps_dying_fails_clearly_and_leaves_no_process():
     assert_gone(killed)
 
 
+@pytest.mark.slow
 def test_pool_slice_timeout_is_bounded():
     pytest.importorskip("mujoco")
     b = body(8, 1.0)
@@ -274,6 +281,7 @@ def test_pool_slice_timeout_is_bounded():
         pool.close()
 
 
+@pytest.mark.slow
 def test_pool_reports_a_simulator_that_cannot_be_built():
     ev = get_registry().build("evaluator", "pool", {"workers": 1}, spec=SimulatorSpec("mujoco", {"integrator": "nope"}, {}))
     try:
@@ -291,6 +299,7 @@ def test_ray_missing_names_the_extra(monkeypatch):
         evaluator("ray", "mujoco", workers=1)
 
 
+@pytest.mark.slow
 def test_ray_is_bitwise_serial_and_survives_a_killed_actor():
     pytest.importorskip("ray")
     pytest.importorskip("mujoco")

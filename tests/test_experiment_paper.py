@@ -22,6 +22,7 @@ def test_the_four_choices_of_the_authors_setup():
     assert params["growth.until"] == "0,20,40,60,80,100,120" and params.seed == "range(30)"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("override,key,value", [
     ("learner=neat", "learner.name", "neat"),
     ("sim.servo=pd", "sim.servo", "pd"),
@@ -38,6 +39,7 @@ def test_each_choice_is_one_override_away(override, key, value):
     assert node == value
 
 
+@pytest.mark.slow
 def test_cfg_job_shows_the_choices():
     out = subprocess.run([sys.executable, "-m", "morphdev", "+experiment=paper", "--cfg", "job"],
                          capture_output=True, text=True, timeout=120)

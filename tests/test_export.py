@@ -47,6 +47,7 @@ MJCF_CASES = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("overrides,stage", MJCF_CASES)
 def test_mjcf_is_the_backends_model(tmp_path, overrides, stage):
     out = _export(tmp_path, "--format", "mjcf", *overrides, f"stage={stage}")
@@ -79,6 +80,7 @@ def test_mjcf_is_the_backends_model(tmp_path, overrides, stage):
         sim.close()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("overrides,stage", MJCF_CASES[:2])
 def test_mjcf_open_loop_episode_matches_simulate_batch(tmp_path, overrides, stage):
     out = _export(tmp_path, *overrides, f"stage={stage}")  # mjcf: the default backend's format
@@ -152,6 +154,7 @@ def _raw_pybullet_episode(p, path, text, body, cfg, episode, targets):
         p.disconnect(physicsClientId=cid)
 
 
+@pytest.mark.slow
 def test_urdf_loads_with_the_bodys_links_joints_limits_and_masses(tmp_path):
     pybullet = pytest.importorskip("pybullet")
     out = _export(tmp_path, "--format", "urdf", "morph=quadruped", "stage=0.5")
@@ -179,6 +182,7 @@ def test_urdf_loads_with_the_bodys_links_joints_limits_and_masses(tmp_path):
     assert _inertia_lines(text) == {l.name: tuple(l.principal_inertia()) for l in body.links}
 
 
+@pytest.mark.slow
 def test_urdf_comment_gives_the_backends_episode(tmp_path):
     pybullet = pytest.importorskip("pybullet")
     out = _export(tmp_path, "--format", "urdf", "morph=quadruped", "stage=0.5")
@@ -227,6 +231,7 @@ def test_unwritable_out_is_one_line_exit_2(tmp_path, capsys):
         assert err.count("\n") == 1 and err.startswith(f"morphdev: error: --out {out}: {says}")
 
 
+@pytest.mark.slow
 def test_import_loads_no_engine():
     code = "import sys, morphdev, morphdev.export; print([m for m in ('mujoco', 'pybullet', 'dartpy') if m in sys.modules])"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

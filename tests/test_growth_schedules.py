@@ -93,6 +93,7 @@ def test_sigmoid_center_zero_is_the_reference_and_width_must_be_positive():
         schedule("sigmoid", center=60, width=0.0)
 
 
+@pytest.mark.slow
 def test_shipped_yaml_options_are_valid():
     """The shipped options growth=step, sigmoid and onset compose into valid schedules."""
     from tests.conftest import shipped_option

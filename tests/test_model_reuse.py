@@ -50,6 +50,7 @@ def same(engine: str, sim, a, b) -> bool:
     return bool(np.nanmax(np.abs(a.front_end - b.front_end)) <= sim.deterministic)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("grows", GROWS)
 @pytest.mark.parametrize("engine", ENGINES)
 def test_growing_robot_compiles_once_with_fresh_results(engine, grows):

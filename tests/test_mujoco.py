@@ -60,6 +60,7 @@ def test_registered_config_and_yaml_match():
         simulator(prismatic_kp=-1.0)
 
 
+@pytest.mark.slow
 def test_import_is_lazy_and_version_reported(sim):
     code = "import sys, morphdev_plugins.mujoco; assert 'mujoco' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -159,6 +160,7 @@ def test_same_controls_twice_bitwise(sim):
     assert np.array_equal(a.front_end, b.front_end) and np.array_equal(a.unstable, b.unstable)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("legs", LEGS.values())
 def test_batch_paths_bitwise_equal(legs):
     body = morphology(legs).body(0.7)
@@ -184,6 +186,7 @@ def test_batch_paths_bitwise_equal(legs):
     s.close()
 
 
+@pytest.mark.slow
 def test_random_controls_never_nan(sim):
     body = morphology(4).body(1.0)
     raw = sim.simulate_batch(body, random_targets(body, 100, seed=7), threads=2)
@@ -206,6 +209,7 @@ def test_trot_walks_forward(sim):
     assert abs(raw.front_end[0, 1] - raw.front_start[0, 1]) < 0.25
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("path", ["rollout", "batch", "python"])
 def test_blow_ups_are_unstable_not_exceptions(path):
     body = morphology(4).body(1.0)

@@ -42,6 +42,7 @@ def generation(learner) -> np.ndarray:
     return out
 
 
+@pytest.mark.slow
 def test_registers_without_multineat_and_names_the_extra_when_used():
     code = BLOCK + (
         "from morphdev.registry import get_registry; reg = get_registry(); "
@@ -113,6 +114,7 @@ def test_yaml_matches_schema():
     assert {k: v for k, v in data.items() if v != getattr(defaults, k)} == {}
 
 
+@pytest.mark.slow
 def test_multineat_0_12_never_applies_kill_worst_or_coevolution_stagnation():
     """Why learner=neat leaves kill_worst_species_each off: MultiNEAT has the parameters but
     its Epoch never reads them (a run with them at extreme values is the same run)."""
@@ -168,6 +170,7 @@ def check_species_columns(rows: list[dict], modifier: float, floor: float, low: 
         assert cur["species"] >= prev["species"] - prev["species_removed"]
 
 
+@pytest.mark.slow
 def test_short_run_writes_the_learner_columns(tmp_path):
     pytest.importorskip("multineat")
     run = tmp_path / "run"
@@ -199,6 +202,7 @@ def test_defaults_are_the_authors_parameters():
     assert all(-1.0 <= link["weight"] <= 1.0 for link in genome["links"])
 
 
+@pytest.mark.slow
 def test_numpy_network_equals_multineat_activation():
     from morphdev_plugins.multineat.learner import multineat_outputs
 
@@ -226,6 +230,7 @@ def test_same_seed_same_outputs():
     assert not np.array_equal(outs_a[0], generation(c))
 
 
+@pytest.mark.slow
 def test_state_json_round_trip_continues_identically():
     straight = make(seed=9, **GROWTH)
     outs = [generation(straight) for _ in range(6)]
@@ -251,6 +256,7 @@ def test_load_state_detects_a_population_that_does_not_replay():
         make(seed=10).load_state(state)
 
 
+@pytest.mark.slow
 def test_improves_on_a_deterministic_target():
     # The authors' population: at 20 their speciation leaves one-genome species that only clone.
     learner = make(seed=0, population=50)
@@ -259,6 +265,7 @@ def test_improves_on_a_deterministic_target():
     assert learner.best()["fitness"] == pytest.approx(max(best))
 
 
+@pytest.mark.slow
 def test_best_rebuilds_the_network_without_multineat(tmp_path):
     learner = make(seed=4, **GROWTH)
     for _ in range(5):
@@ -296,6 +303,7 @@ def test_config_errors():
         make(params={"NoSuchField": 1.0})
 
 
+@pytest.mark.slow
 def test_short_mujoco_run_improves():
     reg = get_registry()
     if "mujoco" not in reg.names("simulator"):

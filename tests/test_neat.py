@@ -189,6 +189,7 @@ def test_usigmoid_is_the_unsigned_sigmoid_and_neat_sigmoid_is_steeper():
 
 
 # ---------------------------------------------------------------------------- network
+@pytest.mark.slow
 def test_batched_outputs_equal_neat_recurrent_network(evolved):
     genomes = list(evolved.population.values())
     hidden = sum(len(g.nodes) > 16 for g in genomes)
@@ -393,6 +394,7 @@ def test_species_removed_counts_the_killed_species(each):
     assert removed == ([0, 0, 1, 0, 1, 0] if each else [0] * 6)
 
 
+@pytest.mark.slow
 def test_short_run_writes_the_learner_columns(tmp_path):
     from tests.conftest import run_cli
 
@@ -411,6 +413,7 @@ def test_short_run_writes_the_learner_columns(tmp_path):
 
 
 # ---------------------------------------------------------------------------- MuJoCo
+@pytest.mark.slow
 def test_short_mujoco_run_replays_its_best():
     pytest.importorskip("mujoco")
     from morphdev.episode import fitness_from
@@ -436,6 +439,7 @@ def test_short_mujoco_run_replays_its_best():
     sim.close()
 
 
+@pytest.mark.slow
 def test_importing_the_plugin_does_not_import_neat_python():
     import subprocess
     import sys

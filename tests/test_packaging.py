@@ -37,6 +37,7 @@ def wheel_python(tmp_path_factory):
     return venv / "bin" / "python", target
 
 
+@pytest.mark.slow
 def test_wheel_holds_the_config_tree_and_runs(wheel_python, tmp_path):
     python, target = wheel_python
     assert (target / "morphdev_conf" / "config.yaml").exists()

@@ -18,6 +18,7 @@ DONE = re.compile(r"^done: 4 generations, 24 evaluations in [0-9.]+ s; final leg
                   r"best of the last generation [-+][0-9.]+ \(best ever [-+][0-9.]+\); results in (.+)$")
 
 
+@pytest.mark.slow
 def test_a_pipe_gets_one_line_per_generation_the_log_file_gets_them_too(tmp_path):
     run = tmp_path / "run"
     out = run_cli(*TINY, f"hydra.run.dir={run}", cwd=tmp_path)
@@ -32,6 +33,7 @@ def test_a_pipe_gets_one_line_per_generation_the_log_file_gets_them_too(tmp_path
     assert logged[-5:] == lines[-5:]  # the four generations and the done line
 
 
+@pytest.mark.slow
 def test_progress_false_keeps_the_console_quiet_but_not_the_log(tmp_path):
     run = tmp_path / "run"
     out = run_cli(*TINY, "progress=false", f"hydra.run.dir={run}", cwd=tmp_path)
@@ -60,6 +62,7 @@ def in_a_terminal(args, cwd, columns=150):
     return os.waitstatus_to_exitcode(status), shown.decode(errors="replace")
 
 
+@pytest.mark.slow
 def test_a_terminal_gets_a_bar_with_elapsed_and_time_left(tmp_path):
     code, shown = in_a_terminal([*TINY, f"hydra.run.dir={tmp_path / 'run'}"], tmp_path)
     assert code == 0, shown[-2000:]
@@ -71,6 +74,7 @@ def test_a_terminal_gets_a_bar_with_elapsed_and_time_left(tmp_path):
     assert DONE.match(frames[-1]), frames[-1]
 
 
+@pytest.mark.slow
 def test_a_sweep_ends_with_the_command_that_analyzes_it(tmp_path):
     sweep = tmp_path / "sweep"
     out = run_cli("-m", "generations=2", "learner.population=4", "record=false", "seed=0,1",

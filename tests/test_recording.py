@@ -38,6 +38,7 @@ def run_dir(tmp_path_factory):
     return run
 
 
+@pytest.mark.slow
 def test_recording_has_the_entities_timelines_and_frames(run_dir):
     rows, timelines, links_gen = read(run_dir / "recording.rrd")
     assert {"generation", "sim_time"} <= timelines
@@ -52,6 +53,7 @@ def test_recording_has_the_entities_timelines_and_frames(run_dir):
     assert rows["/world/ground"] == 1 and rows["/episode/front_path"] == len(recorded) * frames
 
 
+@pytest.mark.slow
 def test_record_false_writes_no_recording(tmp_path):
     from tests.conftest import run_cli
 
@@ -60,6 +62,7 @@ def test_record_false_writes_no_recording(tmp_path):
     assert (tmp_path / "r" / "history.csv").exists() and not (tmp_path / "r" / "recording.rrd").exists()
 
 
+@pytest.mark.slow
 def test_episodes_read_back_as_the_recorder_wrote_them(tmp_path):
     """A trajectory through RerunRecorder and back through read_episodes: the same boxes."""
     pytest.importorskip("rerun")
@@ -94,6 +97,7 @@ def test_episodes_read_back_as_the_recorder_wrote_them(tmp_path):
     assert [tuple(c[:3]) for c in ep.colors[0]] == [_colour(n) for n in names]
 
 
+@pytest.mark.slow
 def test_a_run_recording_reads_back_per_generation(run_dir):
     from morphdev_plugins.rerun.reader import read_episodes
 
@@ -104,6 +108,7 @@ def test_a_run_recording_reads_back_per_generation(run_dir):
         assert np.all(np.diff(ep.times) > 0)
 
 
+@pytest.mark.slow
 def test_replay_reproduces_the_stored_fitness_and_keeps_every_recording(run_dir, capsys):
     best = json.loads((run_dir / "best.json").read_text())
     assert replay_main([str(run_dir)]) == 0
@@ -121,6 +126,7 @@ def test_replay_reproduces_the_stored_fitness_and_keeps_every_recording(run_dir,
     assert first.read_bytes() == before
 
 
+@pytest.mark.slow
 def test_replay_on_another_engine_says_open_loop_gaits_do_not_transfer(run_dir, capsys):
     assert replay_main([str(run_dir), "sim=pybullet", "stage=0"]) == 0
     out = capsys.readouterr().out

@@ -32,6 +32,7 @@ def test_unknown_kind_is_refused():
         Registry().add("robot", "x", object)
 
 
+@pytest.mark.slow
 def test_plugins_command_lists_kind_name_and_distribution():
     out = subprocess.run([sys.executable, "-m", "morphdev.plugins"], capture_output=True, text=True, check=True)
     lines = out.stdout.splitlines()
@@ -39,6 +40,7 @@ def test_plugins_command_lists_kind_name_and_distribution():
     assert any(line.split()[:2] == ["growth", "linear"] and line.split()[-1] == "morphdev" for line in lines)
 
 
+@pytest.mark.slow
 def test_allow_list_loads_only_named_plugins():
     code = "from morphdev.registry import get_registry; print(sorted({e.plugin for e in get_registry().entries()}))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
@@ -46,6 +48,7 @@ def test_allow_list_loads_only_named_plugins():
     assert out.stdout.strip() == "['growth']"
 
 
+@pytest.mark.slow
 def test_a_plugin_that_fails_to_import_is_named_and_the_others_still_load(tmp_path):
     dist = tmp_path / "broken_plugin-0.0.dist-info"
     dist.mkdir()

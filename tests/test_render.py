@@ -26,6 +26,7 @@ def run_dir(tmp_path_factory):
     return run
 
 
+@pytest.mark.slow
 def test_gif_through_the_cli_has_a_frame_per_control_step(run_dir):
     done = subprocess.run([sys.executable, "-m", "morphdev.render", str(run_dir)], capture_output=True, text=True,
                           timeout=300)
@@ -41,6 +42,7 @@ def test_gif_through_the_cli_has_a_frame_per_control_step(run_dir):
     assert first.shape == last.shape and np.abs(first.astype(int) - last).sum(-1).astype(bool).mean() > 0.005
 
 
+@pytest.mark.slow
 def test_png_filmstrip_of_a_chosen_generation_shows_the_robot(run_dir, tmp_path, capsys):
     png = tmp_path / "strip.png"
     done = render_main([str(run_dir / "recording.rrd"), "--out", str(png), "--generation", "0", "--frames", "4"])
@@ -57,6 +59,7 @@ def test_png_filmstrip_of_a_chosen_generation_shows_the_robot(run_dir, tmp_path,
         assert im.width > 1.6 * pixels.shape[1]  # 8 panels against 4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args, message", [
     (["--generation", "1"], "generation 1 is not recorded; recorded: 0, 2"),
     (["--out", "gait.avi"], "unknown format .avi; give a .png, .gif or .mp4 file"),
@@ -70,6 +73,7 @@ def test_bad_requests_are_one_line(run_dir, args, message, capsys):
     assert message in err and err.strip().count("\n") == 0
 
 
+@pytest.mark.slow
 def test_mp4_without_ffmpeg_says_what_to_do(run_dir, tmp_path):
     empty = tmp_path / "bin"
     empty.mkdir()  # a PATH with no ffmpeg on it, whatever this machine has installed
@@ -80,6 +84,7 @@ def test_mp4_without_ffmpeg_says_what_to_do(run_dir, tmp_path):
     assert not (tmp_path / "g.mp4").exists()
 
 
+@pytest.mark.slow
 def test_a_run_without_recording_says_so(tmp_path, capsys):
     (tmp_path / "run").mkdir()
     with pytest.raises(SystemExit):
@@ -87,11 +92,13 @@ def test_a_run_without_recording_says_so(tmp_path, capsys):
     assert "no recording.rrd (the run was made with record=false" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_import_loads_neither_matplotlib_nor_rerun():
     code = "import sys, morphdev.render; assert not {'matplotlib', 'rerun'} & set(sys.modules)"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
 
+@pytest.mark.slow
 def test_replay_draws_its_own_recording(run_dir, tmp_path):
     gif = tmp_path / "replay.gif"
     done = run_cli(str(run_dir), "--video", str(gif), cwd=tmp_path, module="morphdev.replay")
@@ -101,6 +108,7 @@ def test_replay_draws_its_own_recording(run_dir, tmp_path):
         assert im.n_frames == 31
 
 
+@pytest.mark.slow
 def test_the_read_back_examples_of_the_docs_run(run_dir, monkeypatch):
     """docs/watching.md's Python blocks, in order, on a real recording.rrd."""
     import re

@@ -10,6 +10,8 @@ from morphdev.episode import EpisodeConfig, fitness_from
 from morphdev.registry import get_registry
 from morphdev.testing.gaits import trot
 
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
+
 
 def write(path, names, rows):
     with open(path, "w", newline="") as fh:

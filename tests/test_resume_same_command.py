@@ -8,6 +8,8 @@ start a fresh directory.
 import json
 import signal
 
+import pytest
+
 from tests.conftest import run_cli
 from tests.reliability.test_resume import history, start, wait_for_generation
 
@@ -39,6 +41,7 @@ def straight(tmp_path):
     return path
 
 
+@pytest.mark.slow
 def test_after_kill_9_the_same_command_continues_the_run_in_its_directory(tmp_path):
     reference = straight(tmp_path)
     work = tmp_path / "work"
@@ -54,6 +57,7 @@ def test_after_kill_9_the_same_command_continues_the_run_in_its_directory(tmp_pa
     assert (run / "best.json").read_text() == (reference / "best.json").read_text()
 
 
+@pytest.mark.slow
 def test_after_sigterm_the_same_command_continues_and_a_finished_run_is_never_touched(tmp_path):
     reference = straight(tmp_path)
     proc, run = stopped_run(tmp_path, signal.SIGTERM)
@@ -67,6 +71,7 @@ def test_after_sigterm_the_same_command_continues_and_a_finished_run_is_never_to
     assert len(run_dirs(tmp_path)) == 2
 
 
+@pytest.mark.slow
 def test_resume_new_and_another_config_start_fresh_directories(tmp_path):
     _, run = stopped_run(tmp_path, signal.SIGKILL)
     kept = files(run)
@@ -80,6 +85,7 @@ def test_resume_new_and_another_config_start_fresh_directories(tmp_path):
     assert "continuing" in run_cli(*ARGS, cwd=tmp_path).stdout  # the unfinished one is still there
 
 
+@pytest.mark.slow
 def test_resume_new_refuses_a_fixed_directory_that_holds_a_run(tmp_path):
     run = tmp_path / "run"
     assert run_cli(*ARGS, f"hydra.run.dir={run}", cwd=tmp_path).returncode == 0
@@ -89,6 +95,7 @@ def test_resume_new_refuses_a_fixed_directory_that_holds_a_run(tmp_path):
                                   "hydra.run.dir, or leave out resume=new to continue it")
 
 
+@pytest.mark.slow
 def test_the_same_command_while_its_run_is_running_is_refused(tmp_path):
     args = ["generations=400", "learner.population=6", "seed=2", "record=false"]
     first = start(args, tmp_path)
@@ -106,6 +113,7 @@ def test_the_same_command_while_its_run_is_running_is_refused(tmp_path):
 SWEEP = ["-m", "generations=6", "learner.population=6", "record=false", "seed=0,1,2"]
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_is_continued_by_the_same_command_and_ends_with_the_analyze_command(tmp_path):
     reference = tmp_path / "ref"
     assert run_cli("-m", *SWEEP[1:], f"hydra.sweep.dir={reference}", cwd=tmp_path).returncode == 0
@@ -136,6 +144,7 @@ def test_a_killed_sweep_is_continued_by_the_same_command_and_ends_with_the_analy
     assert len(list((work / "multirun").glob("*/*/multirun.yaml"))) == 2
 
 
+@pytest.mark.slow
 def test_a_command_started_in_the_same_second_as_another_gets_its_own_directory(tmp_path):
     """The default directory is named by the second: a taken one is never written into."""
     from datetime import datetime, timedelta

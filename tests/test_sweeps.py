@@ -45,6 +45,7 @@ def histories(sweep: Path) -> dict:
     return out
 
 
+@pytest.mark.slow
 def test_submitit_local_and_joblib_sweeps_agree(tmp_path):
     local = sweep_and_analyze(tmp_path, "local", "hydra/launcher=submitit_local")
     joblib = sweep_and_analyze(tmp_path, "joblib", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
@@ -54,6 +55,7 @@ def test_submitit_local_and_joblib_sweeps_agree(tmp_path):
     assert len(histories(local)) == 4 and all(len(v) == 3 for v in histories(local).values())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("preset, jobs, generations", [("paper", 630, 300), ("paper_small", None, None)])
 def test_presets_expand_to_their_design(tmp_path, preset, jobs, generations):
     """The preset composes, and its sweep expands (as Hydra's basic sweeper does) to the design."""
@@ -83,6 +85,7 @@ def test_presets_expand_to_their_design(tmp_path, preset, jobs, generations):
         assert len(design) == len(str(params["growth.until"]).split(",")) * 10
 
 
+@pytest.mark.slow
 def test_slurm_launcher_defaults_compose_without_warnings():
     import warnings
 

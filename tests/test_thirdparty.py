@@ -44,12 +44,14 @@ def with_plugin(path: str) -> dict:
     return {"PYTHONPATH": os.pathsep.join(p for p in (path, os.environ.get("PYTHONPATH")) if p)}
 
 
+@pytest.mark.slow
 def test_not_installed_by_default(tmp_path):
     r = run_cli("morph=spider", cwd=tmp_path)
     assert r.returncode == 2
     assert "morphdev: error: morph=spider: unknown option; known: " in r.stderr and "spider" not in r.stderr.split("known:")[1]
 
 
+@pytest.mark.slow
 def test_installed_files_and_registry(spider_path, tmp_path):
     conf = Path(spider_path) / "morphdev_spider" / "conf"
     assert (conf / "morph" / "spider.yaml").is_file() and (conf / "growth" / "staircase.yaml").is_file()
@@ -61,6 +63,7 @@ def test_installed_files_and_registry(spider_path, tmp_path):
     assert rows[("morphology", "legged")][3] == "morphdev"  # the built-ins are still there
 
 
+@pytest.mark.slow
 def test_help_and_errors_see_the_plugins_options(spider_path, tmp_path):
     env = with_plugin(spider_path)
     r = run_cli("--help", cwd=tmp_path, env=env)
@@ -77,6 +80,7 @@ def test_help_and_errors_see_the_plugins_options(spider_path, tmp_path):
     assert r.returncode == 2 and "growth.steps=100: must be <= growth.until=60" in r.stderr
 
 
+@pytest.mark.slow
 def test_tiny_experiment_with_the_spider(spider_path, tmp_path):
     run_dir = tmp_path / "run"
     r = run_cli("morph=spider", "growth=staircase", "growth.until=2", "growth.steps=2", "generations=3",
@@ -108,6 +112,7 @@ def spider_module(spider_path):
             del sys.modules[name]
 
 
+@pytest.mark.slow
 def test_spider_layout(spider_module):
     Spider, Config = spider_module
     body = Spider(Config()).body(0.0)
@@ -123,6 +128,7 @@ def test_spider_layout(spider_module):
             assert link.joint.axis[2] == 0 and abs(np.dot(link.joint.axis, d)) < 1e-12
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["mujoco", "pybullet", "dart"])
 def test_every_backend_compiles_the_spider_and_it_stands(spider_module, backend):
     """The public Body conventions suffice: each engine builds it; it stands on straight legs."""
@@ -149,6 +155,7 @@ def test_every_backend_compiles_the_spider_and_it_stands(spider_module, backend)
 
 # --- plugin tracing and the allow-list (morphdev/registry.py) --------------------------------
 
+@pytest.mark.slow
 def test_trace_names_loaded_plugins_and_hook_calls(spider_path, tmp_path):
     env = {**with_plugin(spider_path), "MORPHDEV_TRACE_PLUGINS": "1"}
     r = run_cli("morph=spider", "generations=1", "learner.population=4", f"hydra.run.dir={tmp_path / 'run'}",
@@ -167,6 +174,7 @@ def test_trace_names_loaded_plugins_and_hook_calls(spider_path, tmp_path):
     assert "[morphdev" not in r.stderr
 
 
+@pytest.mark.slow
 def test_allow_list_loads_only_the_named_plugins(spider_path, tmp_path):
     env = {**with_plugin(spider_path), "MORPHDEV_PLUGINS": "spider,growth", "MORPHDEV_TRACE_PLUGINS": "1"}
     r = run_cli(cwd=tmp_path, env=env, module="morphdev.plugins")

@@ -25,3 +25,21 @@ class TestConformance(ConformanceSuite):
             plugin = request.param.split(":", 1)[1]
             pytest.skip(f"plugin {plugin!r} failed to load: {_REGISTRY.failed[plugin]}")
         return request.param
+
+    # The suite's checks that simulate the most, marked slow for this repository's fast subset
+    # (``pytest -m "not slow"``); the checks themselves are the suite's.
+    @pytest.mark.slow
+    def test_random_controls(self, simulator_name):
+        super().test_random_controls(simulator_name)
+
+    @pytest.mark.slow
+    def test_determinism(self, simulator_name):
+        super().test_determinism(simulator_name)
+
+    @pytest.mark.slow
+    def test_servo_sag(self, simulator_name):
+        super().test_servo_sag(simulator_name)
+
+    @pytest.mark.slow
+    def test_forward_gait(self, simulator_name):
+        super().test_forward_gait(simulator_name)

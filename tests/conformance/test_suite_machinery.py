@@ -44,6 +44,7 @@ def test_a_backend_that_cannot_run_is_skipped_with_the_reason(registry, name, ch
         check(name)
 
 
+@pytest.mark.slow
 def test_run_all_reports_skips(registry):
     results = c.run_all("unfinished")
     assert set(results) == set(c.CHECKS)

@@ -3,6 +3,8 @@ import pytest
 
 from tests.conftest import run_cli
 
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
+
 CASES = [
     # (override(s), text the one line must contain)
     (["sim=nosuch"], "sim=nosuch"),

@@ -2,12 +2,15 @@
 import time
 from types import SimpleNamespace
 
+import pytest
+
 import morphdev.cores
 from morphdev.cores import available_cores, cap_workers
 from tests.reliability.test_resume import start
 from tests.reliability.test_signals import pool_workers
 
 
+@pytest.mark.slow
 def test_a_thousand_workers_on_this_machine_start_at_most_its_cores(tmp_path):
     proc = start(["evaluator=pool", "evaluator.workers=1000", "learner.population=6", "generations=3",
                   "record=false", f"hydra.run.dir={tmp_path / 'run'}"], tmp_path)
@@ -41,6 +44,7 @@ def test_the_population_bounds_the_workers_too(monkeypatch, capsys):
     assert fits.workers == 8 and capsys.readouterr().err == ""
 
 
+@pytest.mark.slow
 def test_the_pool_starts_no_worker_without_episodes():
     """Through the API (no CLI cap): a population of 2 on workers=3 starts 2 processes."""
     from tests.test_evaluators import RandomCandidates, body, evaluator

@@ -8,6 +8,8 @@ import pytest
 from tests.conftest import run_cli
 from tests.reliability.test_resume import history
 
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
+
 ARGS = ["learner.population=4", "seed=3", "record=false"]
 
 

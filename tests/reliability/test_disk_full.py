@@ -13,7 +13,7 @@ import pytest
 from tests.conftest import run_cli
 from tests.reliability.test_resume import history
 
-pytestmark = pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (Linux)")
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (Linux)")]  # each test here starts the CLI or a real run
 ARGS = ["learner.population=4", "seed=8", "record=false"]
 
 

@@ -3,9 +3,12 @@ import signal
 import time
 
 import psutil
+import pytest
 
 from tests.conftest import run_cli
 from tests.reliability.test_resume import history, start, wait_for_generation
+
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
 
 ARGS = ["evaluator=pool", "evaluator.workers=2", "generations=6", "learner.population=8", "seed=4", "record=false"]
 

@@ -12,9 +12,12 @@ import sys
 import time
 
 import psutil
+import pytest
 
 from tests.conftest import run_cli
 from tests.reliability.test_resume import history
+
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
 
 ARGS = ["generations=10", "learner.population=12", "seed=6", "record=false"]
 

@@ -45,6 +45,7 @@ LEARNER_COLUMNS = {"neat": ["species", "compat_threshold", "species_removed"],
                    "multineat": ["species", "compat_threshold", "species_removed"], "cmaes": ["sigma"]}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("learner", ["neat", "cmaes", "multineat"])
 def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
     args = [f"learner={learner}", f"generations={GENS}", "learner.population=6", "growth.until=5", "seed=11", "record=false"]
@@ -67,6 +68,7 @@ def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
     assert (crashed / "best.json").read_text() == (straight / "best.json").read_text()
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_after_a_clean_checkpoint_and_resume_finishes(tmp_path):
     args = [f"generations={GENS}", "learner.population=6", "seed=5", "record=false"]
     straight = tmp_path / "straight"
@@ -85,6 +87,7 @@ def test_ctrl_c_stops_after_a_clean_checkpoint_and_resume_finishes(tmp_path):
     assert history(run) == history(straight)
 
 
+@pytest.mark.slow
 def test_finished_run_is_a_no_op_and_another_config_is_refused(tmp_path):
     run = tmp_path / "run"
     args = ["generations=2", "learner.population=4", "record=false", f"hydra.run.dir={run}"]
@@ -100,6 +103,7 @@ def test_finished_run_is_a_no_op_and_another_config_is_refused(tmp_path):
     assert (run / "history.csv").read_text() == before
 
 
+@pytest.mark.slow
 def test_corrupted_checkpoint_is_refused_in_one_line(tmp_path):
     run = tmp_path / "run"
     args = ["generations=3", "learner.population=4", "record=false", f"hydra.run.dir={run}"]
@@ -112,6 +116,7 @@ def test_corrupted_checkpoint_is_refused_in_one_line(tmp_path):
     assert len(lines) == 1 and "corrupted" in lines[0] and "Traceback" not in out.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("blow_up", [
     # Real NaN physics: stiff, barely damped contacts under RK4 explode within a fraction of a second.
     ("sim.integrator=rk4", "sim.contact_timeconst=1e-5", "sim.contact_dampratio=0.01"),

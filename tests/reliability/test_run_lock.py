@@ -2,8 +2,12 @@
 import json
 import signal
 
+import pytest
+
 from tests.conftest import run_cli
 from tests.reliability.test_resume import start, wait_for_generation
+
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
 
 ARGS = ["generations=400", "learner.population=6", "seed=2", "record=false"]
 

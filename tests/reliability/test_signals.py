@@ -9,9 +9,12 @@ import signal
 import time
 
 import psutil
+import pytest
 
 from tests.conftest import run_cli
 from tests.reliability.test_resume import history, start, wait_for_generation
+
+pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run
 
 POOL = ["evaluator=pool", "evaluator.workers=2", "learner.population=12", "seed=6", "record=false"]
 
