@@ -23,7 +23,7 @@ OPTION = {4: "quadruped", 6: "hexapod", 8: "octopod"}
 
 
 def robot(legs, **over):
-    """The robot as its shipped option file (conf/morph/<name>.yaml) composes it."""
+    """The robot as the shipped option morph=<name> (its schema and option file) composes it."""
     from hydra import compose, initialize_config_module
 
     with initialize_config_module(config_module="morphdev_conf", version_base=None):

@@ -313,7 +313,7 @@ def write_doc(table: str, path: Path = DOC) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--engines", default=",".join(ENGINES), help="comma-separated simulator names")
-    ap.add_argument("--morphs", default=",".join(MORPHS), help="conf/morph options")
+    ap.add_argument("--morphs", default=",".join(MORPHS), help="morph options")
     ap.add_argument("--gaits", default=",".join(GAITS), help="gaits of GAITS")
     ap.add_argument("--stages", default=",".join(str(s) for s in STAGES), help="growth stages")
     ap.add_argument("--doc", type=Path, default=DOC, help="Markdown file with the markers")

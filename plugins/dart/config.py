@@ -1,4 +1,4 @@
-"""Settings of the DART backend (``conf/sim/dart.yaml``); see docs/backends.md, "DART"."""
+"""Settings of the DART backend (the schema of ``sim=dart``); see docs/backends.md, "DART"."""
 from __future__ import annotations
 
 from dataclasses import dataclass

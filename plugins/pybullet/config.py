@@ -1,4 +1,4 @@
-"""The pybullet backend's settings (``conf/sim/pybullet.yaml``)."""
+"""The pybullet backend's settings (the schema of ``sim=pybullet``)."""
 from __future__ import annotations
 
 from dataclasses import dataclass

@@ -25,5 +25,6 @@ def morphdev_register(registry):
 
 @hookimpl
 def morphdev_config_dirs():
-    # conf/morph/spider.yaml -> morph=spider, conf/growth/staircase.yaml -> growth=staircase
+    # conf/morph/spider.yaml -> morph=spider, conf/growth/staircase.yaml -> growth=staircase;
+    # each extends the schema registered above (schema/morph/spider, schema/growth/staircase)
     return [str(CONF_DIR)]
