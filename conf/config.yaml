@@ -19,7 +19,7 @@ record:
   every: 5   # a default run's file: ~4 MB (quadruped), ~9 MB (octopod)
   file: recording.rrd
 
-# The episode, shared by every backend (spec/PAPER-PROTOCOL.md).
+# The episode, shared by every backend (docs/paper.md).
 episode:
   control_steps: 30
   control_dt: 0.1

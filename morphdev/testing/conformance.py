@@ -50,7 +50,7 @@ EXTENSION_TOL = 0.005  # a growth joint holds its extension within 5 mm under lo
 FORWARD_MIN = 0.1  # the fixed trot moves the front at least this far in one episode (m)
 # Fine episodes for timing checks: a control step of 10 ms gives trajectory samples every 10 ms.
 FINE_DT = 0.01
-# The authors' V-REP servo (spec AUTHORS-SCENES.md, "Joints and their controller"): each physics
+# The authors' V-REP servo (docs/paper.md, "The joints' controller"): each physics
 # step v = clip(P e / dt, +-v_max), reached with at most the joint's max effort. The checks
 # use the backend's ``config.servo_p`` when it has one, else this.
 SERVO_P = 0.1

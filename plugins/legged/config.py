@@ -1,6 +1,6 @@
 """The legged family's settings: every number of the authors' scenes is a key.
 
-The defaults are the authors' quadruped (spec: AUTHORS-SCENES.md); the options
+The defaults are the authors' quadruped (docs/paper.md); the options
 ``conf/morph/hexapod.yaml`` and ``octopod.yaml`` beside the plugin change only the leg
 count, the body's length, mass and centre, and the pair positions. Positions are in the
 scenes' world frame (x forward, the head at +x, y left, z up) and, for one leg, are given

@@ -1,6 +1,6 @@
 """The NEAT learner's settings, and the neat-python config they generate.
 
-Defaults follow the authors' MultiNEAT parameters (spec/AUTHORS-SCENES.md) as far as
+Defaults follow the authors' MultiNEAT parameters (docs/paper.md) as far as
 neat-python 2.0.0 can express them; ``docs/learners.md`` has the parameter-by-parameter
 mapping. The user never writes neat-python's INI file: :func:`neat_ini` builds it.
 """

@@ -1,4 +1,4 @@
-# The authors' hexapod (spec AUTHORS-SCENES.md; every key: docs/morphology.md).
+# The authors' hexapod (docs/paper.md; every key: docs/morphology.md).
 # layout: compact gives morphdev's earlier layout; inertia: box gives solid-box inertia.
 defaults:
   - /schema/morph/legged@_here_   # every key, its default and range: the schema

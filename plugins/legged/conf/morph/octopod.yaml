@@ -1,4 +1,4 @@
-# The authors' octopod (spec AUTHORS-SCENES.md; every key: docs/morphology.md).
+# The authors' octopod (docs/paper.md; every key: docs/morphology.md).
 # layout: compact gives morphdev's earlier layout; inertia: box gives solid-box inertia.
 defaults:
   - /schema/morph/legged@_here_   # every key, its default and range: the schema
