@@ -18,8 +18,7 @@ import pytest
 from morphdev.learner import OPEN_LOOP_INPUTS, input_size
 
 GENERATIONS = 3
-# `++` sets the key whether or not the option's YAML lists it.
-CLOSED = "++learner.closed_loop=true"
+CLOSED = "learner.closed_loop=true"
 
 
 def run_dir(tmp_path: Path) -> Path:
