@@ -15,7 +15,6 @@ The files and lines a run leaves are hook implementations registered for the run
 from __future__ import annotations
 
 import dataclasses
-import platform
 import random
 import signal
 import time
@@ -26,14 +25,13 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
-from . import __version__
 from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .learner import OPEN_LOOP_INPUTS, input_size
 from .registry import get_plugin_manager, get_registry
 from . import checkpoint
 from .cli import EXIT_WRITE_FAILED, Stopped, exit_code, stop_reason
-from .outputs import core_outputs
+from .outputs import core_outputs, summary_of
 from .progress import Progress, done_text
 from .run import Run
 from .rundir import RunDir, WriteFailed, locked, read_json
@@ -89,35 +87,6 @@ def plan(cfg: DictConfig) -> Plan:
         names[group] = name
         configs[group] = registry.config(kind, name, section, group)
     return Plan(run=run, names=names, configs=configs)
-
-
-def _versions(spec: SimulatorSpec, learner, learner_name: str) -> dict:
-    """Versions for summary.json, one format: library name -> version.
-
-    Plugins report ``"4.0.1"``, ``"pybullet 3.2.7"`` or ``"cma 4.0, torch 2.5"``; a bare version
-    is named after the plugin (the simulator object is cheap: it compiles models lazily).
-    """
-    simulator = spec.build()
-    try:
-        engine = simulator.engine_version()
-    finally:
-        simulator.close()
-    versions = {"morphdev": __version__, "python": platform.python_version(), "numpy": np.__version__}
-    versions.update(_named_versions(engine, spec.name))
-    versions.update(_named_versions(learner.library_version(), learner_name))
-    return versions
-
-
-def _named_versions(text: str, default_name: str) -> dict:
-    """``"cma 4.0, torch 2.5"`` -> ``{"cma": "4.0", "torch": "2.5"}``; ``"4.0.1"`` -> ``{default_name: "4.0.1"}``."""
-    out = {}
-    for part in str(text).split(","):
-        words = part.split()
-        if len(words) == 2:
-            out[words[0]] = words[1]
-        elif len(words) == 1 and words[0] not in ("none", "unknown"):
-            out[default_name] = words[0]
-    return out
 
 
 def seed_everything(seed: int) -> None:
@@ -198,7 +167,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
         run.started = time.perf_counter()
         for g in range(run.last_saved + 1, p.run.generations):
             _generation(run, g, hook)
-        summary = _summary(run)
+        summary = summary_of(run)
         hook.morphdev_run_end(run=run, summary=summary)
         ended = True
     except KeyboardInterrupt as stop:
@@ -247,18 +216,6 @@ def _generation(run: Run, g: int, hook) -> None:
     hook.morphdev_generation_save(generation=g, record=row, run=run)
     run.last_saved = g
     hook.morphdev_generation_end(generation=g, record=row, run_dir=str(run.path), run=run)
-
-
-def _summary(run: Run) -> dict:
-    """summary.json's content after the run's last generation."""
-    last, p = run.rows[-1], run.plan
-    name = run.quantity.name
-    return {
-        "final_best": last["best"], "best_ever": run.best_ever, "generations": len(run.rows),
-        "seed": p.run.seed, "evaluations": run.evaluations, "unstable": int(sum(r["unstable"] for r in run.rows)),
-        "wall_s": run.wall(), "final_stage": last["stage"], f"final_{name}": last[name],
-        **run.description["summary"], "versions": _versions(run.evaluator.spec, run.learner, p.names["learner"]),
-    }
 
 
 def _last_saved(run: Run | None, saved: dict | None) -> int:

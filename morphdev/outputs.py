@@ -1,4 +1,5 @@
-"""The files a run writes, each a plugin the core registers for the run (:class:`morphdev.run.Run`).
+"""The files a run writes, each a plugin the core registers for the run (:class:`morphdev.run.Run`),
+and summary.json's content.
 
 Order matters for resume: best.json and the history row are written before the checkpoint,
 which is the commit point (a resumed run repeats the generation after the checkpoint and
@@ -9,8 +10,11 @@ fails (history.csv then stays that of the last saved generation).
 from __future__ import annotations
 
 import contextlib
+import platform
 
-from . import checkpoint
+import numpy as np
+
+from . import __version__, checkpoint
 from .hookspecs import hookimpl
 from .rundir import WriteFailed
 
@@ -73,6 +77,47 @@ class Summary:
     def morphdev_run_end(self, run, summary: dict | None) -> None:
         if summary is not None:
             run.files.write_summary(summary)
+
+
+def summary_of(run) -> dict:
+    """summary.json's content after the run's last generation."""
+    last, p = run.rows[-1], run.plan
+    name = run.quantity.name
+    return {
+        "final_best": last["best"], "best_ever": run.best_ever, "generations": len(run.rows),
+        "seed": p.run.seed, "evaluations": run.evaluations, "unstable": int(sum(r["unstable"] for r in run.rows)),
+        "wall_s": run.wall(), "final_stage": last["stage"], f"final_{name}": last[name],
+        **run.description["summary"], "versions": versions(run.evaluator.spec, run.learner, p.names["learner"]),
+    }
+
+
+def versions(spec, learner, learner_name: str) -> dict:
+    """Versions for summary.json, one format: library name -> version.
+
+    Plugins report ``"4.0.1"``, ``"pybullet 3.2.7"`` or ``"cma 4.0, torch 2.5"``; a bare version
+    is named after the plugin (the simulator object is cheap: it compiles models lazily).
+    """
+    simulator = spec.build()
+    try:
+        engine = simulator.engine_version()
+    finally:
+        simulator.close()
+    out = {"morphdev": __version__, "python": platform.python_version(), "numpy": np.__version__}
+    out.update(named_versions(engine, spec.name))
+    out.update(named_versions(learner.library_version(), learner_name))
+    return out
+
+
+def named_versions(text: str, default_name: str) -> dict:
+    """``"cma 4.0, torch 2.5"`` -> ``{"cma": "4.0", "torch": "2.5"}``; ``"4.0.1"`` -> ``{default_name: "4.0.1"}``."""
+    out = {}
+    for part in str(text).split(","):
+        words = part.split()
+        if len(words) == 2:
+            out[words[0]] = words[1]
+        elif len(words) == 1 and words[0] not in ("none", "unknown"):
+            out[default_name] = words[0]
+    return out
 
 
 def core_outputs() -> list:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import signal
 
 import pytest
 from omegaconf import OmegaConf
@@ -99,7 +100,18 @@ def test_hooks_see_each_generation_after_its_row_and_before_or_after_its_checkpo
     assert spy.per_run not in get_plugin_manager().get_plugins()  # registered for that run only
 
 
-def test_a_failed_write_in_the_save_hook_keeps_the_files_of_the_last_saved_generation(spy_for, tmp_path):
+@pytest.fixture
+def signals_kept():
+    """A stopping run ignores Ctrl-C and SIGTERM from then on; this process must not (the
+    processes later tests start would inherit it)."""
+    kept = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    for sig, handler in kept.items():
+        signal.signal(sig, handler)
+
+
+def test_a_failed_write_in_the_save_hook_keeps_the_files_of_the_last_saved_generation(spy_for, signals_kept,
+                                                                                       tmp_path):
     spy = spy_for(fail_at=1)
     run_dir = tmp_path / "run"
     with pytest.raises(SystemExit) as stop:
