@@ -77,15 +77,16 @@ def test_same_seed_same_candidates_and_global_generators_untouched():
 
 
 @pytest.mark.slow
-def test_state_json_round_trip_continues_bit_identically():
-    straight = make(seed=11)
+@pytest.mark.parametrize("population", [10, 4])  # 4: pycma holds index sets as ranges
+def test_state_json_round_trip_continues_bit_identically(population):
+    straight = make(seed=11, population=population)
     asked_straight = [generation(straight)[0] for _ in range(6)]
 
-    first = make(seed=11)
+    first = make(seed=11, population=population)
     for _ in range(3):
         generation(first)
     saved = json.loads(json.dumps(first.state(), allow_nan=False))  # strict JSON, no pickle anywhere
-    resumed = make(seed=11)
+    resumed = make(seed=11, population=population)
     resumed.load_state(saved)
     asked_resumed = [generation(resumed)[0] for _ in range(3)]
     for x, y in zip(asked_straight[3:], asked_resumed):

@@ -50,6 +50,8 @@ def encode(es: Any) -> Any:
             return v
         if isinstance(v, float):
             return _float(v)
+        if isinstance(v, range):  # pycma keeps some index sets as ranges (small populations)
+            return {"__range__": [v.start, v.stop, v.step]}
         if callable(v) and not _cma_class(v):
             return _SKIPPED
         if id(v) in memo:
@@ -103,6 +105,8 @@ def restore(es: Any, data: Any) -> None:
             raise ValueError(f"bad CMA-ES state at {path}")
         if "__float__" in d:
             return _unfloat(d)
+        if "__range__" in d:
+            return range(*d["__range__"])
         if "__np__" in d:
             v = d["v"]
             return np.dtype(d["__np__"]).type(_unfloat(v) if isinstance(v, dict) else v)
