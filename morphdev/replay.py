@@ -63,6 +63,9 @@ OPEN_LOOP = ("open-loop gaits do not transfer exactly between engines: the contr
              "(its inputs are a sine and a bias), so {sim} gets the joint targets that {stored} scored, "
              "and {sim}'s servos and contacts make another gait of them, which walks another distance "
              "(docs/backends.md, \"Cross-engine gap\", measures it). Compare fitness within one engine.")
+CLOSED_LOOP = ("closed-loop gaits do not transfer exactly between engines either: the controller senses "
+               "the joint positions, and {sim}'s servos and contacts put the joints elsewhere than {stored}'s "
+               "did, so it sees other inputs and walks another gait. Compare fitness within one engine.")
 
 
 def recording_path(run_dir: Path, sim: str, stage: float | None, overrides: list[str]) -> Path:
@@ -83,7 +86,7 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     """Re-simulate the best controller of ``run_dir``; return fitness, stored fitness, stage, file."""
     from .evaluator import SimulatorSpec
     from .experiment import plan
-    from .learner import input_size
+    from .learner import input_size, is_closed_loop
     from .registry import get_registry
     from .rundir import read_json
 
@@ -119,7 +122,8 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
         evaluator.close()
     return {"fitness": float(result.fitness[0]), "stored": float(best["fitness"]), "stage": stage,
             "stored_stage": float(best["stage"]), "sim": p.names["sim"], "stored_sim": best.get("sim"),
-            "unstable": bool(result.unstable[0]), "recording": str(path) if path else None}
+            "unstable": bool(result.unstable[0]), "recording": str(path) if path else None,
+            "closed_loop": is_closed_loop(p.configs["learner"])}
 
 
 def explain(out: dict) -> list[str]:
@@ -128,7 +132,8 @@ def explain(out: dict) -> list[str]:
         return []
     notes = []
     if out["stored_sim"] and out["sim"] != out["stored_sim"]:
-        notes.append("note: " + OPEN_LOOP.format(sim=out["sim"], stored=out["stored_sim"]))
+        why = CLOSED_LOOP if out.get("closed_loop") else OPEN_LOOP
+        notes.append("note: " + why.format(sim=out["sim"], stored=out["stored_sim"]))
     if out["stage"] != out["stored_stage"]:
         notes.append(f"note: the controller was scored at stage {out['stored_stage']:.3f}; at stage "
                      f"{out['stage']:.3f} it drives another body")
