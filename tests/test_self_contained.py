@@ -3,6 +3,8 @@ import re
 import subprocess
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 # Absolute paths of a development machine, and the study's source documents, which live
 # outside the repository (docs/paper.md states what they say).
@@ -20,6 +22,7 @@ def tracked_text_files():
                 continue
 
 
+@pytest.mark.slow
 def test_no_file_refers_to_a_path_outside_the_repository():
     hits = [f"{name}:{text.count(chr(10), 0, m.start()) + 1}: {m.group(0)}"
             for name, text in tracked_text_files() if name != "tests/test_self_contained.py"
