@@ -62,7 +62,8 @@ def morphdev_generation_save(generation: int, record: dict, run) -> None:
     (a wrapper: the row is cut off again if a later write fails) and save checkpoint.json
     (``trylast``). The checkpoint is the commit point: anything written before it is written
     again, identically, when a resumed run repeats the generation, so an implementation here
-    must write only what a repeat rewrites the same. Return nothing; an exception stops the run.
+    must write only what a repeat rewrites the same (one registered by ``run.register`` and
+    marked ``trylast`` runs after the checkpoint). Return nothing; an exception stops the run.
     """
 
 
