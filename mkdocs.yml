@@ -4,10 +4,25 @@ site_description: Grow a robot's body while it learns to walk; a framework for m
 docs_dir: docs
 theme:
   name: mkdocs
-# The configuration and hook references are generated from the code while the site is built.
-hooks:
-  - docs/gen_reference.py
-# Scripts beside the pages (this generator, figure scripts) are not part of the site.
+# The reference pages (docs/reference/configuration.md, hooks.md, body.md) are committed
+# Markdown written by docs/gen_reference.py; reference/api.md is rendered by mkdocstrings.
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: [.]
+          options:
+            docstring_style: google
+            members_order: source
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            show_signature_annotations: true
+            extensions:
+              # Sphinx roles (:class:`~a.B`) in the docstrings become code, as on the generated pages.
+              - docs/griffe_roles.py:Roles
+# Scripts beside the pages (the generator, figure scripts) are not part of the site.
 exclude_docs: |
   *.py
 markdown_extensions:
@@ -25,6 +40,11 @@ nav:
   - Reliability: reliability.md
   - Configuration: configuration.md
   - Writing plugins: plugins.md
+  - Reference:
+      - Configuration keys: reference/configuration.md
+      - Hooks and interfaces: reference/hooks.md
+      - "The body: Body, Link, Joint": reference/body.md
+      - Python API: reference/api.md
   - The legged robots: morphology.md
   - Backends: backends.md
   - Learners: learners.md

@@ -5,14 +5,17 @@ every frame aligned with the world axes at zero joint positions (no rotations), 
 each backend (MuJoCo, pybullet, DART, ...) can compile it with its own builder.
 
 Conventions:
+
 - Link frame origin = the anchor of the joint that connects the link to its parent, given
-  in the parent's frame (``Link.origin``). The root link's origin is its start position.
+  in the parent's frame (``Link.origin``). The root link's origin is (0, 0, 0): backends
+  start the root at x = y = 0, z = ``Body.start_height``.
 - ``Link.center`` is the box centre in the link's own frame; ``Link.size`` its full extents.
 - ``Joint.axis`` is a unit vector in the parent frame (= the child frame at zero).
 - A joint whose ``role`` is ``"control"`` is driven by the learner's controller (one
   controller output each, in ``Body.controlled`` order); a ``"growth"`` joint is held by a
   position servo at its growth setpoint, :meth:`Body.setpoint` (``Body.setpoints`` names
   the joints that have their own; every other growth joint is held at ``Body.extension``).
+- Links collide with the ground only, never with each other.
 """
 from __future__ import annotations
 
@@ -26,19 +29,36 @@ Vec3 = tuple[float, float, float]
 
 @dataclass(frozen=True)
 class Joint:
-    """A one-degree-of-freedom actuated joint with a position servo."""
+    """A one-degree-of-freedom actuated joint with a position servo.
+
+    It joins a link to its parent at the link's ``origin``; at position 0 the child's frame is
+    the parent's, moved by ``origin``.
+
+    Attributes:
+        name: Unique within the body (a controlled joint's name labels its controller column).
+        kind: ``"revolute"`` turns about ``axis`` (positions in rad); ``"prismatic"`` slides
+            along it (positions in m).
+        axis: A unit vector in the parent's frame (the child's at zero pose), any direction.
+        lower: The lowest position (rad or m).
+        upper: The highest position (rad or m).
+        max_effort: The servo's cap: N m (revolute) or N (prismatic).
+        role: ``"control"``: driven by the controller, one output each, in
+            ``Body.controlled`` order; ``"growth"``: held at its growth setpoint
+            (``Body.setpoint``), no controller output.
+        max_velocity: The servo's velocity cap (rad/s or m/s); the V-REP servo law clips to it.
+        target_lower: The lowest controller target, if narrower than the joint's range (the
+            authors' joints are free to turn a whole circle; their targets stay within +-90 deg).
+        target_upper: The highest controller target, likewise.
+    """
 
     name: str
     kind: Literal["revolute", "prismatic"]
     axis: Vec3
-    lower: float  # rad or m
-    upper: float  # rad or m
-    max_effort: float  # N m (revolute) or N (prismatic): the servo's cap
+    lower: float
+    upper: float
+    max_effort: float
     role: Literal["control", "growth"] = "control"
-    #: The servo's velocity cap (rad/s or m/s); the V-REP servo law clips to it.
     max_velocity: float = float("inf")
-    #: The span of the controller's targets, if narrower than the joint's range (the
-    #: authors' joints are free to turn a whole circle; their targets stay within +-90 deg).
     target_lower: float | None = None
     target_upper: float | None = None
 
@@ -52,7 +72,21 @@ class Joint:
 
 @dataclass(frozen=True)
 class Link:
-    """A rigid box. ``joint`` is None only for the root (a free-floating base)."""
+    """A rigid box; ``joint`` joins it to its parent.
+
+    Attributes:
+        name: Unique within the body.
+        parent: The parent link's name (listed before this link); None only for the root,
+            ``Body.links[0]``, a free-floating base.
+        origin: Where ``joint`` anchors this link, in the parent's frame (m): this link's frame
+            origin. The root's is (0, 0, 0): it starts at x = y = 0, z = ``Body.start_height``.
+        size: The box's full extents along x, y, z (m).
+        center: The box's centre in this link's frame (m).
+        mass: kg.
+        joint: The joint to the parent; None only for the root.
+        inertia: Principal moments of inertia (kg m^2) about the box centre, along the link's
+            axes; None means a solid box of ``mass`` and ``size``.
+    """
 
     name: str
     parent: str | None
@@ -61,8 +95,6 @@ class Link:
     center: Vec3
     mass: float
     joint: Joint | None = None
-    #: Principal moments of inertia (kg m^2) about the box centre, along the link's axes;
-    #: None means a solid box of ``mass`` and ``size``.
     inertia: Vec3 | None = None
 
     def box_inertia(self) -> Vec3:
@@ -80,17 +112,28 @@ class Link:
 class Body:
     """A whole robot at one growth stage.
 
-    ``links`` lists parents before children; ``links[0]`` is the root. ``front`` is the point
-    whose forward displacement is the fitness, in the root frame. ``start_height`` is the
-    root's start z (already raised by the growth extension). ``front_x0`` is the front
-    point's start x in the robot's own world frame (the authors' scenes put the head at
-    x = 0.16 m for every robot): fitness ``head_x`` is ``front_x0`` plus the forward
-    displacement. Backends always start the root at x = y = 0.
+    ``links`` lists parents before children; ``links[0]`` is the root. Backends always start
+    the root at x = y = 0. Growth joints start at and are held at their setpoints (m, or rad
+    for a revolute growth joint): ``setpoints`` maps a growth joint's name to its own;
+    ``extension`` is that of every growth joint not in ``setpoints`` (a body whose growth
+    joints all move alike, as the legged family's, needs only ``extension``).
 
-    Growth joints start at and are held at their setpoints (m, or rad for a revolute growth
-    joint): ``setpoints`` maps a growth joint's name to its own; ``extension`` is that of
-    every growth joint not in ``setpoints`` (a body whose growth joints all move alike, as
-    the legged family's, needs only ``extension``).
+    Attributes:
+        name: The body's name (part of its identity, ``key()``).
+        links: Every link, parents before children; ``links[0]`` is the root.
+        start_height: The root's start z (m), already raised by the growth (the lowest point
+            of the body should start just above the ground, z = 0).
+        extension: The setpoint of every growth joint not named in ``setpoints``.
+        front: The point whose forward displacement is the fitness, in the root's frame (m).
+        stage: The growth stage this body was built for, in [0, 1].
+        friction: The robot's sliding friction coefficient (against the ground).
+        front_x0: The front point's start x in the robot's own world frame (the authors'
+            scenes put the head at x = 0.16 m for every robot): fitness ``head_x`` is
+            ``front_x0`` plus the forward displacement.
+        params: Free-form facts about the body (not compared, not compiled), e.g. the legged
+            family's ``leg_length``.
+        setpoints: A growth joint's name -> its own setpoint (m or rad); a name that is not
+            a growth joint is refused (``ValueError``).
     """
 
     name: str
@@ -112,6 +155,7 @@ class Body:
 
     @property
     def root(self) -> Link:
+        """The root link, ``links[0]``."""
         return self.links[0]
 
     @property
@@ -141,13 +185,16 @@ class Body:
 
     @property
     def n_controls(self) -> int:
+        """The number of controlled joints: the controller's outputs."""
         return len(self.controlled)
 
     @property
     def total_mass(self) -> float:
+        """The sum of the links' masses (kg)."""
         return float(sum(link.mass for link in self.links))
 
     def link(self, name: str) -> Link:
+        """The link named ``name`` (``KeyError`` if there is none)."""
         for link in self.links:
             if link.name == name:
                 return link

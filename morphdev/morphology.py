@@ -12,10 +12,11 @@ from .body import Body
 class GrowthQuantity:
     """What a morphology's growth is measured in, as a run reports it.
 
-    ``name`` is the column of history.csv (and the key of best.json; ``final_<name>`` in
-    summary.json), with its unit in it by convention (``leg_length_m``); ``unit`` is shown
-    after the value in the progress line (``m``; empty for none) and ``label`` before it
-    (``leg``).
+    Attributes:
+        name: The column of history.csv (and the key of best.json; ``final_<name>`` in
+            summary.json), with its unit in it by convention (``leg_length_m``).
+        unit: Shown after the value in the progress line (``m``; empty for none).
+        label: Shown before the value in the progress line (``leg``; empty: ``name``).
     """
 
     name: str
