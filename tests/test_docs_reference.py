@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import difflib
 import importlib
+import importlib.util
 import re
 import subprocess
 import sys
@@ -31,6 +32,16 @@ def test_the_committed_reference_pages_are_current(tmp_path):
             stale[rel] = "".join(difflib.unified_diff(committed.splitlines(True), fresh.splitlines(True),
                                                       f"committed {rel}", f"generated {rel}", n=1))
     assert not stale, ("stale; run python docs/gen_reference.py:\n" + "\n".join(stale.values()))[:6000]
+
+
+def test_the_committed_hook_and_body_pages_are_current():
+    """The fast subset's check (no Hydra, no subprocess): the pages written from docstrings."""
+    spec = importlib.util.spec_from_file_location("gen_reference", DOCS / "gen_reference.py")
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    for which in ("hooks", "body"):
+        rel = gen.PAGES[which][0]
+        assert (DOCS / rel).read_text() == gen.render(which), f"docs/{rel} is stale: run python docs/gen_reference.py"
 
 
 def test_the_reference_pages_are_in_the_nav_and_no_page_holds_a_placeholder():
