@@ -38,20 +38,6 @@ DOCS = ROOT / "docs"
 # Config groups of conf/ and the registry kind each one names (experiment.GROUPS + record).
 GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner",
                "evaluator": "evaluator", "record": "recorder"}
-# EpisodeConfig's fields carry comments, not ``bounded`` help: their text lives here, and a
-# field missing from this table is reported (so a new field cannot go undocumented).
-EPISODE_HELP = {
-    "control_steps": "control steps per episode (the controller sets new targets at each)",
-    "control_dt": "seconds per control step (a whole multiple of physics_dt)",
-    "physics_dt": "physics step (s)",
-    "input_amplitude": "amplitude A of the sine input A sin(f t)",
-    "input_frequency": "frequency f of the sine input",
-    "input_time": "step: t is the control-step index (the authors' code); seconds: t in seconds (the paper's text)",
-    "bias": "the constant second input",
-    "fitness": "forward: +x displacement of the front point; distance: its horizontal distance",
-    "unstable_fitness": "fitness of an episode whose physics blew up (below any reachable score)",
-    "max_travel": "a body farther than this from its start (m) counts as blown up",
-}
 INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule",
               "morphdev.simulator:Simulator", "morphdev.learner:Learner", "morphdev.learner:Candidates",
               "morphdev.evaluator:Evaluator", "morphdev.analyzer:Analyzer", "morphdev.recorder:Recorder",
@@ -103,6 +89,9 @@ def _rows(schema: type, prefix: str, help_table: dict | None = None) -> list[str
         key = f"{prefix}.{f.name}" if prefix else f.name
         default = _default(f)
         if dataclasses.is_dataclass(default):
+            # EpisodeConfig's fields carry comments, not ``bounded`` help: --help's table has their text
+            from morphdev.config import EPISODE_HELP
+
             sub_help = EPISODE_HELP if f.name == "episode" else None
             rows.extend(_rows(type(default), key, sub_help))
             continue
@@ -261,9 +250,11 @@ def _class_section(target: str) -> list[str]:
     for meth_name, meth in cls.__dict__.items():
         if meth_name.startswith("_") and meth_name != "__init__":
             continue
+        if isinstance(meth, property):
+            if meth.fget.__doc__:
+                out += [f"- `{meth_name}` (property): " + " ".join(_doc(meth.fget).split()), ""]
+            continue
         func = meth.__func__ if isinstance(meth, (classmethod, staticmethod)) else meth
-        if isinstance(func, property):
-            func = func.fget
         if not callable(func) or not func.__doc__:
             continue
         out += [f"- `{meth_name}{_sig(func)}`: " + " ".join(_doc(func).split()), ""]
