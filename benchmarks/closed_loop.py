@@ -23,7 +23,7 @@ from pathlib import Path
 from morphdev.episode import EpisodeConfig
 from morphdev.evaluator import SimulatorSpec
 from morphdev.learner import input_size
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 BEGIN, END = "<!-- closed-loop-benchmark -->", "<!-- /closed-loop-benchmark -->"
 ENGINES = ("mujoco", "pybullet", "dart")

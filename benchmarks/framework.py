@@ -16,7 +16,7 @@ import psutil
 from morphdev.episode import EpisodeConfig, open_loop_inputs
 from morphdev.evaluator import Evaluator, SimulatorSpec
 from morphdev.learner import Candidates
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 
 class RandomControllers(Candidates):

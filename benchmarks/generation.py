@@ -15,7 +15,7 @@ import numpy as np
 
 from morphdev import hookimpl
 from morphdev.experiment import plan, run_experiment
-from morphdev.registry import get_plugin_manager, get_registry
+from morphdev.plugins import get_plugin_manager, get_registry
 
 
 def _timed(obj, method: str, clock: dict, key: str) -> None:
@@ -70,7 +70,7 @@ def compose(overrides: list[str]):
     from hydra import compose as hydra_compose
     from hydra import initialize_config_module
 
-    from morphdev.registry import use_plugin_configs
+    from morphdev.plugins import use_plugin_configs
 
     use_plugin_configs()  # the plugins' schemas and option files, as the CLI sees them
     with initialize_config_module(config_module="morphdev_conf", version_base="1.3"):

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from morphdev.episode import EpisodeConfig
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 from . import raw as rawmod
 

@@ -41,7 +41,7 @@ GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "l
 INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule",
               "morphdev.simulator:Simulator", "morphdev.learner:Learner", "morphdev.learner:Candidates",
               "morphdev.evaluator:Evaluator", "morphdev.analyzer:Analyzer", "morphdev.recorder:Recorder",
-              "morphdev.registry:Registry")
+              "morphdev.plugins:Registry")
 RUN = "morphdev.run:Run"
 
 # The data model's classes, in the order reference/body.md documents them.
@@ -114,7 +114,7 @@ def _options(group: str) -> dict[str, dict]:
     from omegaconf import OmegaConf
 
     from morphdev.cli import CONFIG_MODULE
-    from morphdev.registry import use_plugin_configs
+    from morphdev.plugins import use_plugin_configs
 
     use_plugin_configs()
     out = {}
@@ -147,7 +147,7 @@ def _first_line(*objs: Any) -> str:
 def config_reference() -> str:
     """Markdown: the run's top-level keys, then every group with its options and keys."""
     from morphdev.config import RunConfig
-    from morphdev.registry import get_registry
+    from morphdev.plugins import get_registry
 
     registry = get_registry()
     for name, why in registry.failed.items():

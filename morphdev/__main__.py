@@ -73,7 +73,7 @@ def help_text(overrides: list[str]) -> str:
 
     from .config import RunConfig, key_help
     from .experiment import GROUPS, plan
-    from .registry import SCHEMA_GROUP, get_registry
+    from .plugins import SCHEMA_GROUP, get_registry
 
     GlobalHydra.instance().clear()
     try:

@@ -58,7 +58,7 @@ def main(argv: list[str] | None = None) -> list[Path]:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     from omegaconf import OmegaConf
 
-    from .registry import get_registry
+    from .plugins import get_registry
 
     try:
         section = OmegaConf.to_container(OmegaConf.from_dotlist(args.settings)) if args.settings else {}

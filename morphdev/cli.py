@@ -29,7 +29,7 @@ import tempfile
 from pathlib import Path
 
 from .config import ConfigError, FixedValue, close_match
-from .registry import SCHEMA_GROUP
+from .plugins import SCHEMA_GROUP
 
 EXIT_BAD_INPUT = 2
 EXIT_WRITE_FAILED = 74  # sysexits.h EX_IOERR
@@ -78,8 +78,8 @@ def exit_code(stop: KeyboardInterrupt) -> int:
 
 def searchpath_override(argv: list[str]) -> list[str]:
     """Let Hydra see every plugin's configs: their schemas and option directories
-    (:func:`morphdev.registry.use_plugin_configs`). Returns ``argv`` unchanged."""
-    from .registry import use_plugin_configs
+    (:func:`morphdev.plugins.use_plugin_configs`). Returns ``argv`` unchanged."""
+    from .plugins import use_plugin_configs
 
     use_plugin_configs()
     return argv
@@ -258,7 +258,7 @@ def _validate(compose, cfg, overrides: list[str], loader) -> None:
 def _fixed_line(err: FixedValue, choices: dict, compose, overrides: list[str], loader) -> str:
     """``growth.until=60: growth=none has no until to set (...); use growth=linear growth.until=60``."""
     from .experiment import GROUPS
-    from .registry import get_registry
+    from .plugins import get_registry
 
     group, _, leaf = err.key.partition(".")
     chosen = choices.get(group, "?")

@@ -28,7 +28,7 @@ class SimulatorSpec:
 
     def build(self) -> Simulator:
         """Build the simulator in this process from the registry (entry points)."""
-        from .registry import get_registry
+        from .plugins import get_registry
 
         return get_registry().build("simulator", self.name, self.config, episode=EpisodeConfig(**self.episode))
 

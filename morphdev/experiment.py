@@ -28,7 +28,7 @@ from omegaconf import DictConfig, OmegaConf
 from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .learner import OPEN_LOOP_INPUTS, input_size
-from .registry import get_plugin_manager, get_registry
+from .plugins import get_plugin_manager, get_registry
 from . import checkpoint
 from .cli import EXIT_WRITE_FAILED, Stopped, exit_code, stop_reason
 from .outputs import core_outputs, summary_of

@@ -26,7 +26,7 @@ from .config import ConfigError
 
 def formats() -> dict[str, tuple[str, str]]:
     """Every format a registered backend exports: format -> (simulator name, file suffix)."""
-    from .registry import get_registry
+    from .plugins import get_registry
 
     registry = get_registry()
     found: dict[str, tuple[str, str]] = {}
@@ -90,7 +90,7 @@ def export(fmt: str | None, overrides: list[str], stage: float) -> tuple[str, st
     The file's comment names the command that writes it again (``sim=`` added if implied).
     """
     from .experiment import plan
-    from .registry import get_registry
+    from .plugins import get_registry
     from .replay import compose_config
 
     found = formats()

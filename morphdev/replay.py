@@ -87,7 +87,7 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     from .evaluator import SimulatorSpec
     from .experiment import plan
     from .learner import input_size, is_closed_loop
-    from .registry import get_registry
+    from .plugins import get_registry
     from .rundir import read_json
 
     try:

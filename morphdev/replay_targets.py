@@ -45,7 +45,7 @@ def replay_targets(path: Path, overrides: list[str], stage: float) -> dict:
     """Simulate the target file on the composed config; return fitness and displacement."""
     from .episode import fitness_from
     from .experiment import plan
-    from .registry import get_registry
+    from .plugins import get_registry
     from .replay import compose_config
 
     cfg = compose_config(overrides)

@@ -14,8 +14,8 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(autouse=True, scope="session")
 def plugin_configs():
     """Tests compose with Hydra in-process: the plugins' schemas and option files must be
-    visible to it, as the command line makes them (morphdev.registry.use_plugin_configs)."""
-    from morphdev.registry import use_plugin_configs
+    visible to it, as the command line makes them (morphdev.plugins.use_plugin_configs)."""
+    from morphdev.plugins import use_plugin_configs
 
     use_plugin_configs()
 

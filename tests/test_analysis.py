@@ -14,7 +14,7 @@ import pytest
 import yaml
 from scipy import stats
 
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.rundir import RunDir
 from tests.conftest import run_cli
 
@@ -206,7 +206,7 @@ def test_cli_progress_and_one_line_error(sweep, tmp_path):
 def test_core_entry_imports_no_scipy_or_matplotlib():
     code = "import sys, morphdev.analyze; assert not {'scipy', 'matplotlib'} & set(sys.modules), sorted(sys.modules)"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
-    code = ("import sys, morphdev.registry as r; r.get_registry(); "
+    code = ("import sys, morphdev.plugins as r; r.get_registry(); "
             "assert not {'scipy', 'matplotlib'} & set(sys.modules)")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from morphdev.episode import EpisodeConfig, fitness_from, open_loop_inputs
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 
 def test_episode_is_30_control_steps_of_100_ms_on_5_ms_physics():

@@ -97,7 +97,7 @@ def test_input_size_counts_the_observation_only_in_closed_loop():
 
 
 def _policy_of(learner: str, n_inputs: int):
-    from morphdev.registry import get_registry
+    from morphdev.plugins import get_registry
 
     section = {"population": 6, "closed_loop": True}
     built = get_registry().build("learner", learner, section, prefix="learner", n_inputs=n_inputs, n_outputs=8, seed=1)

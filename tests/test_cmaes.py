@@ -10,7 +10,7 @@ import pytest
 
 from morphdev.config import ConfigError
 from morphdev.episode import EpisodeConfig, open_loop_inputs
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 torch = pytest.importorskip("torch")
 pytest.importorskip("cma")
@@ -39,7 +39,7 @@ def generation(learner):
 
 @pytest.mark.slow
 def test_registers_without_importing_torch_or_cma():
-    code = ("import sys, morphdev_plugins.cmaes; from morphdev.registry import get_registry; "
+    code = ("import sys, morphdev_plugins.cmaes; from morphdev.plugins import get_registry; "
             "assert 'cmaes' in get_registry().names('learner'); "
             "print('torch' in sys.modules, 'cma' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout

@@ -194,7 +194,7 @@ def test_option_files_list_only_what_differs_from_their_schema():
     """Every shipped option file extends its plugin's schema and sets no key to its default."""
     import dataclasses
 
-    from morphdev.registry import KIND_GROUPS, SCHEMA_GROUP, config_dirs, get_registry
+    from morphdev.plugins import KIND_GROUPS, SCHEMA_GROUP, config_dirs, get_registry
 
     kinds = {group: kind for kind, group in KIND_GROUPS.items()}
     files = [p for d in config_dirs() for p in sorted(Path(d).glob("*/*.yaml"))]

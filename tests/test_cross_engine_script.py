@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from morphdev.episode import EpisodeConfig
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.testing.gaits import trot
 from tests.conftest import ROOT
 

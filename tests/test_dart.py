@@ -16,7 +16,7 @@ pytest.importorskip("dartpy")
 
 from morphdev.body import Body, Joint, Link  # noqa: E402
 from morphdev.episode import EpisodeConfig, fitness_from  # noqa: E402
-from morphdev.registry import get_registry  # noqa: E402
+from morphdev.plugins import get_registry  # noqa: E402
 from morphdev.testing.gaits import trot  # noqa: E402
 from morphdev.testing.kinematics import joint_positions  # noqa: E402
 from morphdev_plugins.dart.config import DartConfig  # noqa: E402

@@ -40,7 +40,7 @@ def test_every_page_of_the_nav_is_built(site):
 
 @pytest.mark.slow
 def test_configuration_reference_lists_every_builtin_key(site):
-    from morphdev.registry import get_registry
+    from morphdev.plugins import get_registry
 
     text = text_of(site / "reference" / "configuration" / "index.html")
     assert "<!-- morphdev:" not in text

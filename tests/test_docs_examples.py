@@ -135,7 +135,7 @@ def test_the_body_from_the_docs_has_one_growth_joint_and_four_controls(stretch):
 def test_every_engine_holds_the_spine_of_the_docs_body_at_its_setpoint(stretch, engine):
     pytest.importorskip({"mujoco": "mujoco", "pybullet": "pybullet", "dart": "dartpy"}[engine])
     from morphdev.episode import EpisodeConfig
-    from morphdev.registry import get_registry
+    from morphdev.plugins import get_registry
 
     morph = stretch.StretchMorphology(stretch.StretchConfig())
     body = morph.body(1.0)

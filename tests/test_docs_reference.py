@@ -81,7 +81,7 @@ def concepts_table() -> list[list[str]]:
 
 
 def test_the_concepts_table_names_every_kind_its_group_and_real_interfaces():
-    from morphdev.registry import KIND_GROUPS, KINDS
+    from morphdev.plugins import KIND_GROUPS, KINDS
 
     rows = concepts_table()
     kinds = {row[1].strip("`"): row[0] for row in rows}

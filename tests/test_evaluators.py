@@ -19,7 +19,7 @@ import pytest
 from morphdev.episode import EpisodeConfig
 from morphdev.evaluator import SimulatorSpec
 from morphdev.learner import Candidates
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev_plugins.evaluators.slices import WorkerFailed, contiguous_slices
 from tests.conftest import shipped_option
 

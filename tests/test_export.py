@@ -17,7 +17,7 @@ import pytest
 
 from morphdev.experiment import plan
 from morphdev.export import main
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.replay import compose_config
 from morphdev.testing.gaits import trot
 

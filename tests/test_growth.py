@@ -2,7 +2,7 @@
 import pytest
 
 from morphdev.config import ConfigError
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 
 def schedule(name, **cfg):

@@ -13,7 +13,7 @@ from omegaconf import OmegaConf
 from morphdev.body import Body, Joint, Link
 from morphdev.episode import EpisodeConfig
 from morphdev.morphology import GrowthQuantity, Morphology
-from morphdev.registry import Entry, get_registry
+from morphdev.plugins import Entry, get_registry
 
 BASE = (0.20, 0.20, 0.04)  # the base box (m)
 ARM = 0.10  # an arm's length before it grows (m)

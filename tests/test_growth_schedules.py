@@ -13,7 +13,7 @@ import pytest
 
 from morphdev.config import ConfigError
 from morphdev.episode import EpisodeConfig
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 
 def schedule(name, **cfg):

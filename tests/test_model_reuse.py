@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from morphdev.episode import EpisodeConfig
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 STAGES = (0.0, 0.3, 0.7, 1.0, 0.98, 0.7, 0.3, 0.0)  # 0.98: a linear schedule's step
 GROWS = ("leg_length", "range_of_motion", "torque")

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from morphdev.config import ConfigError
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 # legs: (body x, body centre x, body mass, pair x front to back, controlled joints)
 SCENES = {

@@ -13,7 +13,7 @@ mujoco = pytest.importorskip("mujoco")
 
 from morphdev.config import ConfigError  # noqa: E402
 from morphdev.episode import EpisodeConfig, fitness_from  # noqa: E402
-from morphdev.registry import get_registry  # noqa: E402
+from morphdev.plugins import get_registry  # noqa: E402
 from morphdev_plugins.mujoco.config import MujocoConfig  # noqa: E402
 from tests.conftest import shipped_option  # noqa: E402
 

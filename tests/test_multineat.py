@@ -13,7 +13,7 @@ import pytest
 
 from morphdev.config import ConfigError
 from morphdev.episode import EpisodeConfig, fitness_from, open_loop_inputs
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from tests.conftest import run_cli, shipped_option
 
 INPUTS = open_loop_inputs(EpisodeConfig())
@@ -45,7 +45,7 @@ def generation(learner) -> np.ndarray:
 @pytest.mark.slow
 def test_registers_without_multineat_and_names_the_extra_when_used():
     code = BLOCK + (
-        "from morphdev.registry import get_registry; reg = get_registry(); "
+        "from morphdev.plugins import get_registry; reg = get_registry(); "
         "assert 'multineat' in reg.names('learner'), reg.failed\n"
         "try:\n    reg.build('learner', 'multineat', {}, prefix='learner', n_inputs=2, n_outputs=8, seed=0)\n"
         "except ImportError as err:\n    print(err)\n"

@@ -18,7 +18,7 @@ neat = pytest.importorskip("neat")
 
 from morphdev.config import ConfigError  # noqa: E402
 from morphdev.episode import EpisodeConfig, open_loop_inputs  # noqa: E402
-from morphdev.registry import get_registry  # noqa: E402
+from morphdev.plugins import get_registry  # noqa: E402
 from morphdev_plugins.neat import NeatConfig, NeatLearner  # noqa: E402
 from morphdev_plugins.neat.network import NeatCandidates, compile_genome, usigmoid_activation  # noqa: E402
 from morphdev_plugins.neat.state import genome_from_data, genome_to_data  # noqa: E402

@@ -66,7 +66,7 @@ def test_record_false_writes_no_recording(tmp_path):
 def test_episodes_read_back_as_the_recorder_wrote_them(tmp_path):
     """A trajectory through RerunRecorder and back through read_episodes: the same boxes."""
     pytest.importorskip("rerun")
-    from morphdev.registry import get_registry
+    from morphdev.plugins import get_registry
     from morphdev.simulator import Trajectory
     from morphdev_plugins.rerun.reader import read_episodes
     from morphdev_plugins.rerun.recorder import _colour

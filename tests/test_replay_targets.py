@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from morphdev.episode import EpisodeConfig, fitness_from
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.testing.gaits import trot
 
 pytestmark = pytest.mark.slow  # each test here starts the CLI or a real run

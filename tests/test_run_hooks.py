@@ -11,7 +11,7 @@ from omegaconf import OmegaConf
 
 from morphdev import hookimpl
 from morphdev.experiment import plan, run_experiment
-from morphdev.registry import get_plugin_manager
+from morphdev.plugins import get_plugin_manager
 from morphdev.rundir import WriteFailed
 
 CFG = {

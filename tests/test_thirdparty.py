@@ -133,7 +133,7 @@ def test_spider_layout(spider_module):
 def test_every_backend_compiles_the_spider_and_it_stands(spider_module, backend):
     """The public Body conventions suffice: each engine builds it; it stands on straight legs."""
     from morphdev.episode import EpisodeConfig
-    from morphdev.registry import get_registry
+    from morphdev.plugins import get_registry
 
     if backend not in get_registry().names("simulator"):
         pytest.skip(f"{backend} backend not registered")
@@ -153,7 +153,7 @@ def test_every_backend_compiles_the_spider_and_it_stands(spider_module, backend)
         sim.close()
 
 
-# --- plugin tracing and the allow-list (morphdev/registry.py) --------------------------------
+# --- plugin tracing and the allow-list (morphdev/plugins.py) --------------------------------
 
 @pytest.mark.slow
 def test_trace_names_loaded_plugins_and_hook_calls(spider_path, tmp_path):

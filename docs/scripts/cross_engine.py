@@ -38,7 +38,7 @@ import yaml
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig, fitness_from
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.testing.gaits import backward_sign
 
 ROOT = Path(__file__).resolve().parents[2]

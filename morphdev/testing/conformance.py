@@ -27,7 +27,7 @@ import numpy as np
 
 from morphdev.body import Body, Joint, Link
 from morphdev.episode import EpisodeConfig, fitness_from
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.simulator import Simulator
 
 from .gaits import trot

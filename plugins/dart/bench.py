@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 from morphdev.episode import EpisodeConfig
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.testing.gaits import trot
 
 from .config import DartConfig

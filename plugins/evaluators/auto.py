@@ -11,7 +11,7 @@ is made from the registry entry, before any engine is imported.
 from __future__ import annotations
 
 from morphdev.evaluator import Evaluator, SimulatorSpec
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 from .config import AutoConfig, BatchedConfig, PoolConfig, resolve_workers
 

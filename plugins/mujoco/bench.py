@@ -22,7 +22,7 @@ import time
 import numpy as np
 
 from morphdev.episode import EpisodeConfig
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 
 PATHS = (("python", 1), ("rollout", 1), ("rollout", 2), ("batch", 1), ("batch", 2))
 

@@ -49,7 +49,7 @@ def _toy_fitness(out: np.ndarray) -> np.ndarray:
 
 
 def main(argv: list[str] | None = None) -> None:
-    from morphdev.registry import get_registry
+    from morphdev.plugins import get_registry
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--population", type=int, default=50)

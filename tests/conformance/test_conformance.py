@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import pytest
 
-from morphdev.registry import get_registry
+from morphdev.plugins import get_registry
 from morphdev.testing.suite import ConformanceSuite
 
 _REGISTRY = get_registry()

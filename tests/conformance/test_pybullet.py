@@ -11,7 +11,7 @@ pytest.importorskip("pybullet")
 
 from morphdev.config import ConfigError  # noqa: E402
 from morphdev.episode import EpisodeConfig  # noqa: E402
-from morphdev.registry import get_registry  # noqa: E402
+from morphdev.plugins import get_registry  # noqa: E402
 from morphdev.testing.gaits import trot  # noqa: E402
 from morphdev.testing.kinematics import joint_positions  # noqa: E402
 from tests.conftest import shipped_option  # noqa: E402

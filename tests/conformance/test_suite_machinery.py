@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from morphdev.episode import EpisodeConfig
-from morphdev.registry import Entry, get_registry
+from morphdev.plugins import Entry, get_registry
 from morphdev.simulator import Simulator
 from morphdev.testing import conformance as c
 from morphdev.testing.kinematics import joint_positions

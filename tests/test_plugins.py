@@ -1,11 +1,11 @@
-"""The plugin registry: entry points, unknown names, failing plugins."""
+"""The plugins (morphdev.plugins): entry points, unknown names, failing plugins, the listing command."""
 import subprocess
 import sys
 
 import pytest
 
 from morphdev.config import ConfigError
-from morphdev.registry import Registry, UnknownNameError, get_registry
+from morphdev.plugins import Registry, UnknownNameError, get_registry
 
 
 def test_builtins_come_from_entry_points_of_the_morphdev_distribution():
@@ -42,7 +42,7 @@ def test_plugins_command_lists_kind_name_and_distribution():
 
 @pytest.mark.slow
 def test_allow_list_loads_only_named_plugins():
-    code = "from morphdev.registry import get_registry; print(sorted({e.plugin for e in get_registry().entries()}))"
+    code = "from morphdev.plugins import get_registry; print(sorted({e.plugin for e in get_registry().entries()}))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          env={**__import__("os").environ, "MORPHDEV_PLUGINS": "growth"})
     assert out.stdout.strip() == "['growth']"
@@ -55,7 +55,7 @@ def test_a_plugin_that_fails_to_import_is_named_and_the_others_still_load(tmp_pa
     (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-plugin\nVersion: 0.0\n")
     (dist / "entry_points.txt").write_text("[morphdev]\nbroken = no_such_module_for_morphdev\n")
     code = (
-        "from morphdev.registry import get_registry; r = get_registry();"
+        "from morphdev.plugins import get_registry; r = get_registry();"
         "print(sorted(r.failed)); print('linear' in r.names('growth'))"
     )
     import os
