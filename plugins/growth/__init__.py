@@ -7,8 +7,9 @@ from pathlib import Path
 
 from morphdev import hookimpl
 
+from .linear import LinearConfig, LinearGrowth
+from .none import NoGrowth, NoGrowthConfig
 from .onset import OnsetConfig, OnsetGrowth
-from .schedules import LinearConfig, LinearGrowth, NoGrowth, NoGrowthConfig
 from .sigmoid import SigmoidConfig, SigmoidGrowth
 from .step import StepConfig, StepGrowth
 

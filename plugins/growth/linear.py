@@ -1,22 +1,10 @@
-"""The paper's schedules: stage(g) = min(g / until, 1); until = 0 is the reference."""
+"""``linear``: the paper's schedule, stage(g) = min(g / until, 1); ``until`` = 0 is the reference."""
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from morphdev.config import bounded
 from morphdev.growth import GrowthSchedule
-
-
-@dataclass
-class NoGrowthConfig:
-    """The reference: the final morphology from generation 0. ``until`` is always 0."""
-
-    until: int = bounded(0, ge=0, le=0, help="always 0: no development")
-
-
-class NoGrowth(GrowthSchedule):
-    def stage(self, generation: int) -> float:
-        return 1.0
 
 
 @dataclass
