@@ -40,7 +40,7 @@ GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "l
                "evaluator": "evaluator", "record": "recorder"}
 INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule",
               "morphdev.simulator:Simulator", "morphdev.learner:Learner", "morphdev.learner:Candidates",
-              "morphdev.evaluator:Evaluator", "morphdev.analyzer:Analyzer", "morphdev.recorder:Recorder",
+              "morphdev.evaluator:Evaluator", "morphdev.analyze:Analyzer", "morphdev.recorder:Recorder",
               "morphdev.plugins:Registry")
 RUN = "morphdev.run:Run"
 

@@ -1,7 +1,8 @@
-"""``python -m morphdev.analyze <sweep dir | runs.csv> ... [--out DIR] [--by KEYS] [--analyzer NAME] [--set K=V]``.
+"""Analysis: the :class:`Analyzer` interface, and its command
+``python -m morphdev.analyze <sweep dir | runs.csv> ... [--out DIR] [--by KEYS] [--analyzer NAME] [--set K=V]``.
 
-A thin entry: the analysis itself is an ``analyzer`` plugin from the registry (the built-in
-``paper`` lives in ``plugins/analysis``; a third party can register its own). This module
+The command is a thin entry: the analysis itself is an ``analyzer`` plugin from the registry
+(the built-in ``paper`` lives in ``plugins/analysis``; a third party can register its own). This module
 imports no scipy or matplotlib. Bad input (a path with no runs, an unknown analyzer, a bad
 setting) is one line on stderr and exit code 2; ``HYDRA_FULL_ERROR=1`` shows the traceback.
 """
@@ -9,10 +10,23 @@ from __future__ import annotations
 
 import argparse
 import sys
+from abc import ABC, abstractmethod
 from pathlib import Path
+from typing import Any
 
 from .cli import fail
 from .config import ConfigError
+
+
+class Analyzer(ABC):
+    """Turns finished runs into figures, tables and tests. Constructed as ``cls(config)``."""
+
+    def __init__(self, config: Any):
+        self.config = config
+
+    @abstractmethod
+    def analyze(self, sweep_dir: Path, out_dir: Path) -> list[Path]:
+        """Read every run under ``sweep_dir``, write results to ``out_dir``, return the files."""
 
 
 DESCRIPTION = """\

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from morphdev.analyzer import Analyzer
+from morphdev.analyze import Analyzer
 from morphdev.config import ConfigError
 
 from .config import PaperAnalyzerConfig
