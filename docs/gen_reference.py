@@ -113,7 +113,7 @@ def _options(group: str) -> dict[str, dict]:
     from hydra.core.global_hydra import GlobalHydra
     from omegaconf import OmegaConf
 
-    from morphdev.cli import CONFIG_MODULE
+    from morphdev.precheck import CONFIG_MODULE
     from morphdev.plugins import use_plugin_configs
 
     use_plugin_configs()

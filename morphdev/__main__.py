@@ -17,8 +17,10 @@ from pathlib import Path
 import hydra
 from omegaconf import DictConfig, OmegaConf
 
-from .cli import (CONFIG_MODULE, EXIT_BUSY, exit_code, fail, precheck, resume_overrides, searchpath_override,
-                  split_fresh, Stopped, stop_on_signals, stop_reason, task_overrides)
+from .exits import EXIT_BUSY, Stopped, exit_code, fail, stop_on_signals, stop_reason
+from .plugins import use_plugin_configs
+from .precheck import CONFIG_MODULE, precheck, task_overrides
+from .resume import resume_overrides, split_fresh
 from .config import ConfigError
 
 
@@ -144,7 +146,7 @@ def main() -> None:
     try:
         argv, fresh = split_fresh(sys.argv[1:])
         argv = resume_overrides(argv)
-        argv = searchpath_override(argv)
+        use_plugin_configs()  # every plugin's schemas and option files, for Hydra
         if any(a in ("--help", "-h") for a in argv):
             _print(help_text(task_overrides(argv)))
             return

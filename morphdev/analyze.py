@@ -14,7 +14,7 @@ from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any
 
-from .cli import fail
+from .exits import fail
 from .config import ConfigError
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 import random
-import signal
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +29,7 @@ from .evaluator import SimulatorSpec
 from .learner import OPEN_LOOP_INPUTS, input_size
 from .plugins import get_plugin_manager, get_registry
 from . import checkpoint
-from .cli import EXIT_WRITE_FAILED, Stopped, exit_code, stop_reason
+from .exits import EXIT_WRITE_FAILED, Stopped, exit_code, ignore_stops, restore_handlers, stop_reason
 from .outputs import core_outputs, summary_of
 from .progress import Progress, done_text
 from .run import Run
@@ -107,8 +106,8 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
     If ``run_dir`` holds a checkpoint of the same config, the run continues after its last
     finished generation (bit-identically); a finished run is left as it is. The directory is
     locked for the run (:func:`~morphdev.rundir.locked`; RunDirBusy if another process holds
-    it). Ctrl-C, SIGTERM (:class:`~morphdev.cli.Stopped`) and a failed write (disk full) stop
-    the run with one line on stderr and ``SystemExit`` (codes in :mod:`morphdev.cli`); the
+    it). Ctrl-C, SIGTERM (:class:`~morphdev.exits.Stopped`) and a failed write (disk full) stop
+    the run with one line on stderr and ``SystemExit`` (codes in :mod:`morphdev.exits`); the
     files are then those of the last finished generation.
 
     What a generation leaves behind is written by hook implementations (:mod:`morphdev.hookspecs`):
@@ -146,6 +145,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
     hook = get_plugin_manager().hook
     run = evaluator = None
     ended = False
+    handlers: dict = {}  # the signal handlers a stop set aside while it cleans up
     try:
         parts = build_parts(p)
         evaluator = parts[3]
@@ -171,14 +171,14 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
         hook.morphdev_run_end(run=run, summary=summary)
         ended = True
     except KeyboardInterrupt as stop:
-        _quiet_stop()
+        handlers = _quiet_stop()
         report.end_bar()  # the bar's line ends before the message
         lead = "" if isinstance(stop, Stopped) else "\n"  # after the terminal's ^C
         report.note(f"{lead}morphdev: {stop_reason(stop)}; {_saved_text(_last_saved(run, saved), out.path)}",
                     error=True)
         raise SystemExit(exit_code(stop)) from None
     except WriteFailed as err:
-        _quiet_stop()
+        handlers = _quiet_stop()
         report.end_bar()
         report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), out.path)} once there is "
                     "room again", error=True)
@@ -190,8 +190,13 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
                     hook.morphdev_run_end(run=run, summary=None)
             finally:
                 run.unregister_all()
-        if evaluator is not None:
-            evaluator.close()
+        try:
+            if evaluator is not None:
+                evaluator.close()
+        finally:
+            # The process may go on after the run (a test, a notebook, a caller's loop), and
+            # the processes it starts inherit ignored signals.
+            restore_handlers(handlers)
     return summary
 
 
@@ -270,17 +275,14 @@ def _saved_text(last_saved: int, path: Path) -> str:
     return f"generations up to {last_saved} are saved in {path}; run the same command again to resume"
 
 
-def _quiet_stop() -> None:
-    """Ignore further Ctrl-C and SIGTERM while the stopping run closes its workers.
+def _quiet_stop() -> dict:
+    """Ignore further Ctrl-C and SIGTERM while the stopping run closes its workers; return
+    the handlers set aside, which the run restores when it has closed them.
 
     A second Ctrl-C would otherwise interrupt the (bounded) cleanup with a traceback; what
     matters is already on disk.
     """
-    try:
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, signal.SIG_IGN)
-    except ValueError:  # not the main thread: signals are not ours to set
-        pass
+    return ignore_stops()
 
 
 def _read_summary(path: Path) -> dict:

@@ -20,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from .cli import fail
+from .exits import fail
 from .config import ConfigError
 
 

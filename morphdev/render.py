@@ -13,7 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .cli import fail
+from .exits import fail
 
 EPILOG = """\
 examples:

@@ -22,7 +22,8 @@ import sys
 from pathlib import Path
 
 
-from .cli import CONFIG_MODULE, fail
+from .exits import fail
+from .precheck import CONFIG_MODULE
 from .config import ConfigError
 
 
@@ -43,9 +44,9 @@ def compose_config(overrides: list[str]):
     from hydra import compose, initialize_config_module
     from hydra.core.global_hydra import GlobalHydra
 
-    from .cli import searchpath_override
+    from .plugins import use_plugin_configs
 
-    searchpath_override([])  # plugins' config dirs, registered as a Hydra search-path plugin
+    use_plugin_configs()  # plugins' config dirs, registered as a Hydra search-path plugin
     GlobalHydra.instance().clear()
     try:
         with initialize_config_module(config_module=CONFIG_MODULE, version_base="1.3"):

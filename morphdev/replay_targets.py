@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .cli import fail
+from .exits import fail
 from .config import ConfigError
 
 

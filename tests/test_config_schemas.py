@@ -34,9 +34,10 @@ def _compose_all() -> dict[str, dict]:
     from omegaconf import OmegaConf
 
     from morphdev.__main__ import help_text
-    from morphdev.cli import CONFIG_MODULE, searchpath_override
+    from morphdev.plugins import use_plugin_configs
+    from morphdev.precheck import CONFIG_MODULE
 
-    searchpath_override([])
+    use_plugin_configs()
     lines: list[list[str]] = []
     GlobalHydra.instance().clear()
     try:

@@ -10,7 +10,7 @@ HEAVY = ["mujoco", "pybullet", "dartpy", "neat", "MultiNEAT", "torch", "cma", "r
 @pytest.mark.slow
 def test_import_morphdev_loads_no_engine():
     code = (
-        "import sys, morphdev, morphdev.experiment, morphdev.plugins, morphdev.evaluator, morphdev.cli\n"
+        "import sys, morphdev, morphdev.experiment, morphdev.plugins, morphdev.evaluator, morphdev.precheck, morphdev.resume, morphdev.exits\n"
         "from morphdev.plugins import get_registry\n"
         "get_registry()\n"  # loading every plugin's entry point must stay light too
         f"print([m for m in {HEAVY!r} if m in sys.modules])\n"

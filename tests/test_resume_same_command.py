@@ -164,7 +164,7 @@ def test_a_command_started_in_the_same_second_as_another_gets_its_own_directory(
 
 
 def test_unused_dir_counts_up_past_taken_names(tmp_path):
-    from morphdev.cli import unused_dir
+    from morphdev.resume import unused_dir
 
     base = tmp_path / "a" / "12-00-00"
     assert unused_dir(str(base)) == str(base) and base.is_dir()

@@ -100,19 +100,59 @@ def test_hooks_see_each_generation_after_its_row_and_before_or_after_its_checkpo
     assert spy.per_run not in get_plugin_manager().get_plugins()  # registered for that run only
 
 
+STOPS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _own_handler(signum, frame):
+    """A handler of this process's own, which a stopping run must give back."""
+
+
 @pytest.fixture
-def signals_kept():
-    """A stopping run ignores Ctrl-C and SIGTERM from then on; this process must not (the
-    processes later tests start would inherit it)."""
-    kept = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+def own_handlers():
+    """Ctrl-C and SIGTERM handled by :func:`_own_handler` during the test, as before it after."""
+    kept = {sig: signal.getsignal(sig) for sig in STOPS}
+    for sig in STOPS:
+        signal.signal(sig, _own_handler)
     yield
     for sig, handler in kept.items():
         signal.signal(sig, handler)
 
 
-def test_a_failed_write_in_the_save_hook_keeps_the_files_of_the_last_saved_generation(spy_for, signals_kept,
-                                                                                       tmp_path):
+class StopsAt:
+    """Ctrl-C at the end of generation ``at``; notes the handlers while the run cleans up."""
+
+    def __init__(self, at: int | None):
+        self.at, self.while_ending = at, None
+
+    @hookimpl
+    def morphdev_generation_end(self, generation):
+        if generation == self.at:
+            raise KeyboardInterrupt
+
+    @hookimpl
+    def morphdev_run_end(self):
+        self.while_ending = {sig: signal.getsignal(sig) for sig in STOPS}
+
+
+@pytest.fixture
+def stops_at():
+    pm = get_plugin_manager()
+    made = []
+
+    def make(at: int | None = None):
+        made.append(StopsAt(at))
+        pm.register(made[-1])
+        return made[-1]
+
+    yield make
+    for plugin in made:
+        pm.unregister(plugin)
+
+
+def test_a_failed_write_in_the_save_hook_keeps_the_files_of_the_last_saved_generation(spy_for, own_handlers,
+                                                                                       stops_at, tmp_path):
     spy = spy_for(fail_at=1)
+    watch = stops_at()
     run_dir = tmp_path / "run"
     with pytest.raises(SystemExit) as stop:
         run_experiment(plan(OmegaConf.create(CFG)), run_dir, CFG)
@@ -122,3 +162,16 @@ def test_a_failed_write_in_the_save_hook_keeps_the_files_of_the_last_saved_gener
     assert on_disk(run_dir) == {"rows": 1, "checkpoint": 0}  # the row of generation 1 is cut off again
     assert not (run_dir / "summary.json").exists()
     assert spy.per_run not in get_plugin_manager().get_plugins()
+    # Ctrl-C and SIGTERM were ignored while the run cleaned up, and are this process's again.
+    assert watch.while_ending == {sig: signal.SIG_IGN for sig in STOPS}
+    assert {sig: signal.getsignal(sig) for sig in STOPS} == {sig: _own_handler for sig in STOPS}
+
+
+def test_a_run_stopped_by_ctrl_c_gives_the_process_its_signal_handlers_back(own_handlers, stops_at, tmp_path):
+    watch = stops_at(at=0)
+    with pytest.raises(SystemExit) as stop:
+        run_experiment(plan(OmegaConf.create(CFG)), tmp_path / "run", CFG)
+    assert stop.value.code == 130
+    assert watch.while_ending == {sig: signal.SIG_IGN for sig in STOPS}
+    assert {sig: signal.getsignal(sig) for sig in STOPS} == {sig: _own_handler for sig in STOPS}
+    assert on_disk(tmp_path / "run") == {"rows": 1, "checkpoint": 0}
