@@ -35,7 +35,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-# Config groups of conf/ and the registry kind each one names (experiment.GROUPS + record).
+# Config groups of conf/ and the registry kind each one names (morphdev.plugins.GROUP_KINDS).
 GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner",
                "evaluator": "evaluator", "record": "recorder"}
 INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule",

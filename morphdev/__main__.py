@@ -74,8 +74,8 @@ def help_text(overrides: list[str]) -> str:
     from hydra.core.global_hydra import GlobalHydra
 
     from .config import RunConfig, key_help
-    from .experiment import GROUPS, plan
-    from .plugins import SCHEMA_GROUP, get_registry
+    from .experiment import plan
+    from .plugins import GROUP_KINDS, SCHEMA_GROUP, get_registry
 
     GlobalHydra.instance().clear()
     try:
@@ -96,8 +96,7 @@ def help_text(overrides: list[str]) -> str:
     registry = get_registry()
     choices = {k: v for k, v in cfg.hydra.runtime.choices.items() if not k.startswith("hydra")}
     sections = [("top level", key_help(RunConfig, "", p.run))]
-    kinds = {**GROUPS, "record": "recorder"}
-    for group, kind in kinds.items():
+    for group, kind in GROUP_KINDS.items():
         if group not in p.names:
             continue
         schema = registry.entry(kind, p.names[group]).config

@@ -27,7 +27,7 @@ from omegaconf import DictConfig, OmegaConf
 from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .learner import OPEN_LOOP_INPUTS, input_size
-from .plugins import get_plugin_manager, get_registry
+from .plugins import GROUP_KINDS, get_plugin_manager, get_registry
 from . import checkpoint
 from .exits import EXIT_WRITE_FAILED, Stopped, exit_code, ignore_stops, restore_handlers, stop_reason
 from .outputs import core_outputs, summary_of
@@ -35,7 +35,6 @@ from .progress import Progress, done_text
 from .run import Run
 from .rundir import RunDir, WriteFailed, locked, read_json
 
-GROUPS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner", "evaluator": "evaluator"}
 N_INPUTS = OPEN_LOOP_INPUTS  # the open-loop inputs: sine and bias
 
 
@@ -78,7 +77,9 @@ def plan(cfg: DictConfig) -> Plan:
             raise ConfigError(f"record.name: missing; known recorders: {', '.join(registry.names('recorder'))}")
         names["record"] = section["name"]
         configs["record"] = registry.config("recorder", names["record"], section, "record")
-    for group, kind in GROUPS.items():
+    for group, kind in GROUP_KINDS.items():
+        if group == "record":
+            continue  # above: it may be false
         section = _section(cfg, group)
         name = section.get("name")
         if not name:
@@ -236,7 +237,7 @@ def _description(p: Plan, options: dict, growth) -> dict:
     ``options`` (the config group choices, ``morph: octopod``) and ``names`` (the registered
     plugin building each part, ``morph: legged``) get the same groups in the same order.
     """
-    groups = [g for g in (*GROUPS, "record") if g in p.names]
+    groups = [g for g in GROUP_KINDS if g in p.names]
     chosen = {g: options.get(g, p.names[g]) for g in groups}
     morph_cfg = p.configs["morph"]
     body = {"morph": chosen["morph"], "morph_plugin": p.names["morph"]}

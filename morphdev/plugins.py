@@ -34,10 +34,11 @@ from . import hookspecs
 from .config import ConfigError, validate_section
 
 KINDS = ("morphology", "growth", "simulator", "learner", "evaluator", "analyzer", "recorder")
-# The config section that names a part of each kind (the analyzer is configured by
-# ``python -m morphdev.analyze``, not by Hydra). ``record`` is a section of config.yaml.
-KIND_GROUPS = {"simulator": "sim", "morphology": "morph", "growth": "growth", "learner": "learner",
-               "evaluator": "evaluator", "recorder": "record"}
+# The config group that picks a part of each kind, in a run's order; ``record`` may be
+# ``false`` (no recorder). The analyzer has none: ``python -m morphdev.analyze`` configures it.
+GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner",
+               "evaluator": "evaluator", "record": "recorder"}
+_GROUP_OF = {kind: group for group, kind in GROUP_KINDS.items()}
 # ConfigStore group under which the schemas are stored: ``schema/morph/legged``. A group of
 # its own, so that a config group's options stay exactly its option files.
 SCHEMA_GROUP = "schema"
@@ -77,10 +78,10 @@ class Registry:
         if kind not in KINDS:
             raise ValueError(f"unknown kind {kind!r}; known kinds: {', '.join(KINDS)}")
         self._entries[(kind, name)] = Entry(kind, name, factory, config, self._plugin, self._distribution)
-        if config is not None and kind in KIND_GROUPS:
+        if config is not None and kind in _GROUP_OF:
             from hydra.core.config_store import ConfigStore
 
-            ConfigStore.instance().store(group=f"{SCHEMA_GROUP}/{KIND_GROUPS[kind]}", name=name,
+            ConfigStore.instance().store(group=f"{SCHEMA_GROUP}/{_GROUP_OF[kind]}", name=name,
                                          node=schema_node(config, name), provider=self._distribution)
 
     def names(self, kind: str) -> list[str]:

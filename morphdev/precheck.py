@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from .config import ConfigError, FixedValue, close_match
 from .exits import fail
-from .plugins import SCHEMA_GROUP
+from .plugins import GROUP_KINDS, SCHEMA_GROUP, get_registry
 from .resume import check_writable, guard_run_dir, run_dir_for, sweep_dir_for
 
 # The package of the primary config (conf/config.yaml, the presets).
@@ -161,19 +161,16 @@ def _validate(compose, cfg, overrides: list[str], loader) -> None:
 
 def _fixed_line(err: FixedValue, choices: dict, compose, overrides: list[str], loader) -> str:
     """``growth.until=60: growth=none has no until to set (...); use growth=linear growth.until=60``."""
-    from .experiment import GROUPS
-    from .plugins import get_registry
-
     group, _, leaf = err.key.partition(".")
     chosen = choices.get(group, "?")
     rest = [o for o in overrides if o.split("=", 1)[0].lstrip("+") != group]
     others = []
-    for option in loader.get_group_options(group) if group in GROUPS else []:
+    for option in loader.get_group_options(group) if group in GROUP_KINDS else []:
         if option == chosen:
             continue
         try:
             cfg = compose(config_name="config", overrides=[*rest, f"{group}={option}"])
-            get_registry().config(GROUPS[group], cfg[group].name, cfg[group], group)
+            get_registry().config(GROUP_KINDS[group], cfg[group].name, cfg[group], group)
         except Exception:
             continue  # this option has no such key, or refuses the value too
         others.append(option)

@@ -195,9 +195,9 @@ def test_option_files_list_only_what_differs_from_their_schema():
     """Every shipped option file extends its plugin's schema and sets no key to its default."""
     import dataclasses
 
-    from morphdev.plugins import KIND_GROUPS, SCHEMA_GROUP, config_dirs, get_registry
+    from morphdev.plugins import GROUP_KINDS, SCHEMA_GROUP, config_dirs, get_registry
 
-    kinds = {group: kind for kind, group in KIND_GROUPS.items()}
+    kinds = GROUP_KINDS
     files = [p for d in config_dirs() for p in sorted(Path(d).glob("*/*.yaml"))]
     assert len(files) >= 19
     for path in files:

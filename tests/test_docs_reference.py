@@ -81,12 +81,12 @@ def concepts_table() -> list[list[str]]:
 
 
 def test_the_concepts_table_names_every_kind_its_group_and_real_interfaces():
-    from morphdev.plugins import KIND_GROUPS, KINDS
+    from morphdev.plugins import GROUP_KINDS, KINDS
 
     rows = concepts_table()
     kinds = {row[1].strip("`"): row[0] for row in rows}
     assert set(KINDS) <= set(kinds)
-    for kind, group in KIND_GROUPS.items():
+    for group, kind in GROUP_KINDS.items():
         assert kinds[kind] == f"`{group}`", kind
     named = 0
     for row in rows:
