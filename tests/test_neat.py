@@ -294,6 +294,15 @@ def test_best_is_plain_data_and_replays(evolved):
     np.testing.assert_allclose(replay.outputs(INPUTS)[0], outs[g][p], rtol=0, atol=1e-15)
 
 
+def test_a_long_run_keeps_no_log_that_grows_with_the_generations():
+    learner = make(seed=3)
+    run(learner, 3)
+    genomes = len(learner.population)
+    run(learner, 5)
+    # neat-python's parent log would hold every genome ever made (8 generations' worth)
+    assert len(learner.reproduction.ancestors) <= genomes and len(learner.population) == genomes
+
+
 # ---------------------------------------------------------------------------- resume
 def test_state_json_round_trip_continues_bit_identically():
     straight = make(seed=11)

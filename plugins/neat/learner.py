@@ -133,6 +133,9 @@ class NeatLearner(Learner):
             n_species = len(self.species.species)
             self._kill_worst_species(best)
             self.population = self.reproduction.reproduce(nc, self.species, nc.pop_size, self.generation)
+            # neat-python logs every genome's parents and never reads the log: over a long run
+            # it is the learner's only state that grows without bound, so it is emptied here.
+            self.reproduction.ancestors.clear()
             if not self.species.species:
                 self.reporters.complete_extinction()
                 if not nc.reset_on_extinction:
