@@ -3,9 +3,12 @@ or ``python -m morphdev.replay --targets FILE.csv [morph=hexapod] [sim=dart] [st
 
 Rebuilds the run's best controller from ``best.json`` (plain data, no pickle), re-simulates it
 on the run's config (with the given overrides: another engine, another morphology stage),
-prints its fitness beside the stored one, and writes a recording in the run directory named
-after the replay (``replay-<sim>[_stage<x>][_<overrides>].rrd``; ``-2``, ``-3`` ... where
-that name is taken, so no replay overwrites another's). The default stage is the one the
+prints its fitness beside the stored one, and writes a recording in the run directory with the
+run's own recorder (its ``record`` option; none with ``record=false``), named after the replay
+(``replay-<sim>[_stage<x>][_<overrides>]`` and the suffix of the run's recording, ``.rrd``;
+``-2``, ``-3`` ... where that name is taken, so no replay overwrites another's). The episode
+runs on the run's own evaluator, which gives serial's fitness (docs/evaluators.md);
+``evaluator=serial`` spares starting workers for one episode. The default stage is the one the
 controller was scored at, so that with the run's own engine the fitness equals the stored
 one; on another engine it differs, because the controller is open loop (below).
 
@@ -69,18 +72,31 @@ CLOSED_LOOP = ("closed-loop gaits do not transfer exactly between engines either
                "did, so it sees other inputs and walks another gait. Compare fitness within one engine.")
 
 
-def recording_path(run_dir: Path, sim: str, stage: float | None, overrides: list[str]) -> Path:
-    """A file of its own for this replay: ``replay-<sim>[_stage<x>][_<overrides>].rrd`` in
+def recording_path(run_dir: Path, sim: str, stage: float | None, overrides: list[str], suffix: str = ".rrd") -> Path:
+    """A file of its own for this replay: ``replay-<sim>[_stage<x>][_<overrides>]<suffix>`` in
     ``run_dir``, with ``-2``, ``-3`` ... appended while that name is taken."""
     parts = [sim] + ([f"stage{stage:g}"] if stage is not None else [])
     # the overrides as a readable file name: sim.servo=pd -> sim.servo-pd (sim= is already first)
     parts += [re.sub(r"[^A-Za-z0-9._-]+", "-", o) for o in overrides if not o.startswith("sim=")]
     stem = "replay-" + "_".join(parts)[:80]
-    path, k = run_dir / f"{stem}.rrd", 1
+    path, k = run_dir / f"{stem}{suffix}", 1
     while path.exists():
         k += 1
-        path = run_dir / f"{stem}-{k}.rrd"
+        path = run_dir / f"{stem}-{k}{suffix}"
     return path
+
+
+def replay_recorder_config(p, run_dir: Path, stage: float | None, overrides: list[str]):
+    """The run's recorder config (``record``) writing a file of the replay's own, and that
+    file; (None, None) when the run records nothing, or its recorder's config has no ``file``
+    to name (it would write over the run's own recording)."""
+    import dataclasses
+
+    config = p.configs.get("record")
+    if "record" not in p.names or not dataclasses.is_dataclass(config) or not hasattr(config, "file"):
+        return None, None
+    path = recording_path(run_dir, p.names["sim"], stage, overrides, Path(config.file).suffix)
+    return dataclasses.replace(config, file=path.name), path
 
 
 def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True) -> dict:
@@ -102,19 +118,18 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
         fail(str(err))
     registry = get_registry()
     morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
-    path = recording_path(run_dir, p.names["sim"], stage, overrides) if record else None
+    rec_cfg, path = replay_recorder_config(p, run_dir, stage, overrides) if record else (None, None)
     stage = float(best["stage"] if stage is None else stage)
     body = morphology.body(stage)
     learner = registry.entry("learner", best["learner"]).factory(
         p.configs["learner"], n_inputs=input_size(p.configs["learner"], body.n_controls), n_outputs=body.n_controls, seed=p.run.seed)
     controller = learner.controller_from(best["controller"])
     spec: SimulatorSpec = p.spec()
-    evaluator = registry.build("evaluator", "serial", {}, prefix="evaluator", spec=spec)
+    evaluator = registry.entry("evaluator", p.names["evaluator"]).factory(p.configs["evaluator"], spec=spec)
     try:
         result = evaluator.evaluate(body, controller)
         if path is not None and result.targets is not None:
-            rec_cfg = registry.config("recorder", "rerun", {"file": path.name}, "record")
-            recorder = registry.entry("recorder", "rerun").factory(rec_cfg, run_dir=run_dir, names=p.names)
+            recorder = registry.entry("recorder", p.names["record"]).factory(rec_cfg, run_dir=run_dir, names=p.names)
             recorder.episode(0, body, evaluator.local_simulator().trajectory(body, result.targets[0]))
             recorder.close()
         else:
@@ -185,7 +200,8 @@ def main(argv: list[str] | None = None) -> int:
 
             render_main([out["recording"], "--out", str(args.video)])
     elif args.video is not None:
-        fail("the replay recorded nothing (its evaluator returned no joint targets): nothing to draw")
+        fail("the replay recorded nothing (the run has no recorder, record=false, or its evaluator returned "
+             "no joint targets): nothing to draw")
     return 0
 
 
