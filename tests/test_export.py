@@ -138,9 +138,9 @@ def _raw_pybullet_episode(p, path, text, body, cfg, episode, targets):
         for name, moments in _inertia_lines(text).items():
             p.changeDynamics(uid, link[name], localInertiaDiagonal=moments, physicsClientId=cid)
         for j in body.growth_joints:
-            p.resetJointState(uid, joint[j.name], body.extension, 0.0, physicsClientId=cid)
+            p.resetJointState(uid, joint[j.name], body.setpoint(j), 0.0, physicsClientId=cid)
         for row in targets:
-            for j, t in [*zip(body.controlled, row), *((g, body.extension) for g in body.growth_joints)]:
+            for j, t in [*zip(body.controlled, row), *((g, body.setpoint(g)) for g in body.growth_joints)]:
                 p.setJointMotorControl2(uid, joint[j.name], p.POSITION_CONTROL, targetPosition=float(t),
                                         targetVelocity=0.0, force=j.max_effort, positionGain=cfg.servo_p,
                                         velocityGain=1.0, maxVelocity=j.max_velocity, physicsClientId=cid)

@@ -1,6 +1,6 @@
 """A morphology that is not a legged robot: its growth quantity names history.csv's column,
 best.json's and summary.json's keys and the progress line, and each of its growth joints is
-held at its own setpoint on every engine."""
+held at its own setpoint on every engine (and an exported file says so)."""
 from __future__ import annotations
 
 import csv
@@ -101,3 +101,16 @@ def test_every_engine_holds_each_growth_joint_at_its_setpoint(arms, engine):
         # the arm's centre from the base's, across: half the base, half the arm, the setpoint
         offset = sign * (at[f"{side}_arm"][:, 1] - at["base"][:, 1])
         assert offset == pytest.approx(BASE[1] / 2 + ARM / 2 + REACH[side], abs=0.002), (engine, side)
+
+
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet"])
+def test_an_exported_file_states_each_growth_joints_own_setpoint(arms, engine):
+    pytest.importorskip(engine)
+    sim = get_registry().build("simulator", engine, {}, prefix="sim", episode=EpisodeConfig(control_steps=5))
+    try:
+        body = Arms(None).body(1.0)
+        text = sim.export(body, {"mujoco": "mjcf", "pybullet": "urdf"}[engine])
+    finally:
+        sim.close()
+    comment = " ".join(text.split())
+    assert f"left_slide {REACH['left']!r}, right_slide {REACH['right']!r}" in comment

@@ -31,7 +31,7 @@ body's start height, joint and target ranges, caps and V-REP gains into it (the 
 compile of that body gives), so a growing robot is compiled once.
 
 Actuator order: the controlled joints first, in ``body.controlled`` order (so ``ctrl[:A]``
-are the learner's targets), then the growth joints (held at ``body.extension``), then (V-REP
+are the learner's targets), then the growth joints (each held at its setpoint, ``body.setpoint(joint)``), then (V-REP
 servo only) one damping actuator per joint, whose ctrl is unused.
 """
 from __future__ import annotations

@@ -11,7 +11,8 @@ The file compiles to the backend's model bit for bit (tested field by field):
   exactly; the default, the compiled values, prints six significant digits and the reloaded
   model would step differently;
 - a keyframe ``start`` holds the start state every episode resets to (root at the start
-  height, growth joints extended, growth targets at the extension, controlled targets 0);
+  height, each growth joint extended to its own setpoint, ``body.setpoint(joint)``, and its
+  target there, controlled targets 0);
 - custom numerics ``control_steps``, ``substeps`` and ``controls`` give the episode's
   timing, so a program can run the framework's episode from the file alone (the comment at
   the top of the file says how).
@@ -29,13 +30,13 @@ from .config import MujocoConfig
 
 def _comment(body: Body, config: MujocoConfig, episode: EpisodeConfig, source: str | None) -> str:
     controlled = ", ".join(j.name for j in body.controlled)
-    growth = ", ".join(j.name for j in body.growth_joints) or "none"
+    growth = ", ".join(f"{j.name} {body.setpoint(j)!r}" for j in body.growth_joints) or "none"
     lines = [
         f"morphdev export: {body.name} at stage {body.stage:g}, servo={config.servo}, MuJoCo {mujoco.__version__}"
         + (f", from: {source}" if source else "") + ".",
         'Start state: keyframe "start" (mujoco.mj_resetDataKeyframe(m, d, 0)).',
         f"Actuators: first the {body.n_controls} controlled joints' targets (rad): {controlled};",
-        f"then the growth joints ({growth}), ctrl held at {body.extension!r} m"
+        f"then the growth joints, ctrl held at each one's setpoint (m): {growth}"
         + ("; then one damping actuator per joint (ctrl unused)." if config.servo == "vrep" else "."),
         f"Episode: {episode.control_steps} control steps; each holds its targets in ctrl[:{body.n_controls}] "
         f"for {episode.substeps} steps of {episode.physics_dt!r} s (custom numerics control_steps, substeps, controls).",

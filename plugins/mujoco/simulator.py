@@ -4,7 +4,8 @@ Three paths run a batch of open-loop episodes and give bitwise identical results
 ``mujoco.rollout`` (native thread pool over the whole control array; the default, it was
 the fastest here), ``mujoco.batch.Batch`` (native threads, stepped once per control step)
 and a plain Python ``mj_step`` loop (the reference). Every episode starts from the same
-state: ``mj_resetData``, root at ``body.start_height``, growth joints at ``body.extension``.
+state: ``mj_resetData``, root at ``body.start_height``, each growth joint at its setpoint
+(``body.growth_setpoints``).
 
 Instability: MuJoCo does not produce NaN states; on a bad acceleration it warns and resets
 the data, and on a bad control it warns and zeroes the controls. Any warning counter that
@@ -121,7 +122,7 @@ class MujocoSimulator(Simulator):
         return d.site_xpos[c.front_site].copy()
 
     def _controls(self, c: Compiled, targets: np.ndarray) -> np.ndarray:
-        """Per-physics-step ctrl [P, K * substeps, nu]: targets held, growth at extension."""
+        """Per-physics-step ctrl [P, K * substeps, nu]: targets held, growth joints at their setpoints."""
         p, k, a = targets.shape
         if a != c.n_controls:
             raise ValueError(f"targets have {a} controls; the body has {c.n_controls}")

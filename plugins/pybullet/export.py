@@ -11,7 +11,8 @@ value, in the calls the backend makes:
   (:func:`~.urdf.bullet_accepts`): the file has its solid box's moments there, the backend
   sets the link's own right after loading; each such link is one line
   ``inertia <link> <Ixx> <Iyy> <Izz>`` (every number exact), which a program can read;
-- the start pose and the servo law's motor command (V-REP or PD gains, caps, targets);
+- the start pose (each growth joint at its own setpoint, ``body.setpoint(joint)``, which is
+  also its servo target) and the servo law's motor command (V-REP or PD gains, caps, targets);
 - the episode's timing and the controller's joint order.
 
 Following it step by step gives the backend's episode bit for bit (tested).
@@ -48,7 +49,7 @@ def _servo(body: Body, config: PybulletConfig, pd_gains: tuple[float, float]) ->
 def _comment(body: Body, config: PybulletConfig, episode: EpisodeConfig, pd_gains: tuple[float, float],
              source: str | None) -> str:
     ox, oy, _ = body.root.origin
-    growth = ", ".join(j.name for j in body.growth_joints) or "none"
+    growth = ", ".join(f"{j.name} {body.setpoint(j)!r}" for j in body.growth_joints) or "none"
     lines = [
         f"morphdev export: {body.name} at stage {body.stage:g}, servo={config.servo}, pybullet"
         + (f", from: {source}" if source else "") + ".",
@@ -72,8 +73,8 @@ def _comment(body: Body, config: PybulletConfig, episode: EpisodeConfig, pd_gain
         lines += [f"inertia {link.name} " + " ".join(repr(float(i)) for i in link.principal_inertia())
                   for link in replaced]
     lines += [
-        f"Start: resetJointState to 0 for the controlled joints, to {body.extension!r} m for the growth joints ({growth});",
-        "  the growth joints' servo target is the same extension throughout.",
+        "Start: resetJointState to 0 for the controlled joints, and each growth joint to its setpoint (m):",
+        f"  {growth}; a growth joint's servo target is its setpoint throughout.",
         *_servo(body, config, pd_gains),
         f"Episode: {episode.control_steps} control steps; each sets the controlled joints' targets (rad, in this order:",
         f"  {', '.join(j.name for j in body.controlled)}) and then calls stepSimulation {episode.substeps} times.",
