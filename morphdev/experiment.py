@@ -156,7 +156,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
             run.best, run.wall_before = saved.get("best"), float(saved.get("wall_s", 0.0))
             run.last_saved = saved["generation"]
             report.note(f"morphdev: resuming {out.path} after generation {saved['generation']}")
-        note = growth_note(run.growth, p.run.generations, run.description["growth"])
+        note = growth_note(run.growth, p.run.generations, run.description["growth"], p.names["growth"])
         if note:
             report.note(note)
         for plugin in (*core_outputs(), report):
@@ -235,10 +235,14 @@ def _description(p: Plan, options: dict, growth) -> dict:
     """What a reader of best.json and summary.json needs to know the run without its config.
 
     ``options`` (the config group choices, ``morph: octopod``) and ``names`` (the registered
-    plugin building each part, ``morph: legged``) get the same groups in the same order.
+    plugin building each part, ``morph: legged``) get the same groups in the same order;
+    ``morph`` is the option and ``morph_plugin`` the plugin. A run given no options (built
+    in-process, not by Hydra) has none to name: they are null there, never the plugin's
+    name (an option of a group and a plugin of its kind are two name spaces).
     """
     groups = [g for g in GROUP_KINDS if g in p.names]
-    chosen = {g: options.get(g, p.names[g]) for g in groups}
+    # ``record`` is a section of config.yaml, not a group: the recorder it names is the choice.
+    chosen = {g: options.get(g, p.names[g] if g == "record" else None) for g in groups}
     morph_cfg = p.configs["morph"]
     body = {"morph": chosen["morph"], "morph_plugin": p.names["morph"]}
     if getattr(morph_cfg, "legs", None) is not None:
@@ -253,14 +257,15 @@ def _description(p: Plan, options: dict, growth) -> dict:
     return {"best": {**body, "growth": grow}, "summary": summary, "growth": grow}
 
 
-def growth_note(growth, generations: int, grow: dict) -> str:
-    """One line when the run ends before its growth does (empty otherwise)."""
+def growth_note(growth, generations: int, grow: dict, plugin: str = "?") -> str:
+    """One line when the run ends before its growth does (empty otherwise); ``plugin`` names
+    the schedule of a run given no option (``grow["option"]`` null)."""
     last = float(growth.stage(generations - 1))
     if last >= 1.0:
         return ""
     keys = ", ".join(f"{k}={v}" for k, v in grow.items() if k not in ("option", "ends_at"))
     ends = grow["ends_at"]
-    schedule = f"growth={grow['option']}" + (f" ({keys})" if keys else "")
+    schedule = (f"growth={grow['option']}" if grow["option"] else f"growth plugin {plugin}") + (f" ({keys})" if keys else "")
     stops = f"the body stops at stage {last:.3f}"
     if ends <= generations - 1:  # a schedule that does not say when it ends (ends_at's default 0)
         return (f"morphdev: note: {schedule} has not ended by this run's last generation {generations - 1} "

@@ -175,3 +175,11 @@ def test_a_run_stopped_by_ctrl_c_gives_the_process_its_signal_handlers_back(own_
     assert watch.while_ending == {sig: signal.SIG_IGN for sig in STOPS}
     assert {sig: signal.getsignal(sig) for sig in STOPS} == {sig: _own_handler for sig in STOPS}
     assert on_disk(tmp_path / "run") == {"rows": 1, "checkpoint": 0}
+
+
+def test_a_run_given_no_options_names_its_plugins_but_no_option(tmp_path):
+    summary = run_experiment(plan(OmegaConf.create(CFG)), tmp_path / "run", CFG)
+    best = json.loads((tmp_path / "run" / "best.json").read_text())
+    for data in (summary, best):
+        assert (data["morph"], data["morph_plugin"], data["growth"]["option"]) == (None, "legged", None)
+    assert summary["names"]["morph"] == "legged" and summary["options"]["morph"] is None
