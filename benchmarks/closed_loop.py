@@ -25,6 +25,8 @@ from morphdev.evaluator import SimulatorSpec
 from morphdev.learner import input_size
 from morphdev.plugins import get_registry
 
+from .report import write_section
+
 BEGIN, END = "<!-- closed-loop-benchmark -->", "<!-- /closed-loop-benchmark -->"
 ENGINES = ("mujoco", "pybullet", "dart")
 LEARNERS = {"cmaes": {}, "neat": {}}
@@ -86,16 +88,6 @@ def render(best: dict, engines, learners, episodes: int, repeats: int, load: tup
     return "\n".join(lines)
 
 
-def write(path: Path, section: str) -> None:
-    text = path.read_text() if path.exists() else ""
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + section + rest.split(END, 1)[1]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section + "\n"
-    path.write_text(text)
-
-
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.closed_loop", description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=20)
@@ -116,7 +108,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.note:
         section = section.replace(f"{after}.", f"{after}. {args.note}", 1)
     print(section)
-    write(args.out, section)
+    write_section(args.out, BEGIN, END, section)
 
 
 if __name__ == "__main__":

@@ -154,3 +154,19 @@ def summary_line(combo: dict) -> str:
     cells = [f"{k} {v['eps']:.1f}" for k, v in {**combo["raw"], **combo["framework"]}.items()]
     return f"{combo['engine']:8s} {combo['morph']:9s} " + " | ".join(cells)
 
+
+
+def write_section(path, begin: str, end: str, section: str) -> None:
+    """Put ``section`` (which starts with ``begin`` and ends with ``end``) into the file at
+    ``path`` in place of the text between those markers, or at the end if they are not there;
+    the rest of the file is left as it is, so each benchmark keeps its own part of results.md."""
+    from pathlib import Path
+
+    path = Path(path)
+    text = path.read_text() if path.exists() else ""
+    if begin in text and end in text:
+        head, rest = text.split(begin, 1)
+        text = head + section + rest.split(end, 1)[1]
+    else:
+        text = text.rstrip("\n") + "\n\n" + section + "\n"
+    path.write_text(text)

@@ -23,6 +23,7 @@ from morphdev.episode import EpisodeConfig
 from morphdev.plugins import get_registry
 
 from . import raw as rawmod
+from .report import write_section
 
 BEGIN, END = "<!-- servo-benchmark -->", "<!-- /servo-benchmark -->"
 VARIANTS = [("compact", "pd"), ("compact", "vrep"), ("scene", "pd"), ("scene", "vrep")]
@@ -68,16 +69,6 @@ def render(best: dict, episodes: int, repeats: int, load: tuple) -> str:
     return "\n".join(lines)
 
 
-def write(path: Path, section: str) -> None:
-    text = path.read_text() if path.exists() else ""
-    if BEGIN in text and END in text:
-        head, rest = text.split(BEGIN, 1)
-        text = head + section + rest.split(END, 1)[1]
-    else:
-        text = text.rstrip("\n") + "\n\n" + section + "\n"
-    path.write_text(text)
-
-
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.servo", description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=50)
@@ -90,7 +81,7 @@ def main(argv: list[str] | None = None) -> None:
     after = " ".join(f"{x:.2f}" for x in os.getloadavg())
     section = render(best, args.episodes, args.repeats, (before, after))
     print(section)
-    write(args.out, section)
+    write_section(args.out, BEGIN, END, section)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,8 @@ from pathlib import Path
 import numpy as np
 import psutil
 
+from .report import write_section
+
 MARK = "soak-benchmark"
 WARMUP = 10
 
@@ -94,13 +96,7 @@ def write(out: Path, text: str, overrides: list[str]) -> None:
     """Put ``text`` between this command's markers in ``out`` (one block per set of overrides)."""
     tag = " ".join([MARK, *overrides])
     begin, end = f"<!-- {tag} -->", f"<!-- /{tag} -->"
-    old = out.read_text() if out.exists() else ""
-    block = f"{begin}\n{text}\n{end}"
-    if begin in old and end in old:
-        new = old[: old.index(begin)] + block + old[old.index(end) + len(end):]
-    else:
-        new = old.rstrip("\n") + "\n\n" + block + "\n"
-    out.write_text(new)
+    write_section(out, begin, end, f"{begin}\n{text}\n{end}")
 
 
 def main() -> None:
