@@ -1,1 +1,1 @@
-"""The evaluation benchmark (issue 5): ``python -m benchmarks [--smoke]``; see run.py."""
+"""The evaluation benchmark: ``python -m benchmarks [--smoke]``; see run.py."""

@@ -99,7 +99,7 @@ def render(results: dict) -> str:
         f"{meta['load_before']} / {meta['load_after']} (other engineers share these cores: numbers are the best "
         "of the repeats; *spread* is (slowest - fastest) / fastest).",
         "",
-        "Targets (issue 5): framework >= 0.9 x raw with the same cores; 2 workers/threads >= 0.95 x the "
+        "Targets: framework >= 0.9 x raw with the same cores; 2 workers/threads >= 0.95 x the "
         "engine's own 2-process scaling (measured in the same run); outside-simulation share < 5 %; "
         "default run (`python -m morphdev`) <= 100 s.",
         "",

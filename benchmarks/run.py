@@ -1,6 +1,6 @@
 """The evaluation benchmark: raw engines vs the framework's evaluators, and a generation's cost.
 
-    python -m benchmarks            # full: every importable engine x quadruped, octopod (~5 min)
+    python -m benchmarks            # full: every importable engine x quadruped, octopod
     python -m benchmarks --smoke    # ~30 s: MuJoCo (and pybullet) quadruped, few episodes
     python -m benchmarks --engines mujoco --morphs octopod --repeats 5
 

@@ -68,7 +68,7 @@ def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
     tmp = path.with_name(path.name + ".tmp")
     separators = None if indent is not None else (",", ":")
     # json.dumps, not json.dump: only the one-shot encoder runs in C (json.dump streams through
-    # the pure-Python encoder, ~100 ms a generation for a NEAT checkpoint).
+    # the pure-Python encoder, which is slow for a NEAT checkpoint).
     text = json.dumps(data, indent=indent, separators=separators, sort_keys=False, default=_plain)
     with _replacing(path, tmp):
         with open(tmp, "w") as fh:

@@ -1,4 +1,4 @@
-"""The conformance suite over every registered simulator (issue 3): real simulations only.
+"""The conformance suite over every registered simulator: real simulations only.
 
 A backend whose engine cannot be imported, or that is not implemented yet, is skipped with
 the reason; so is a check needing an optional method (``probe_joint``, ``model_mass``) the
