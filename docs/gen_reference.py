@@ -35,9 +35,6 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
-# Config groups of conf/ and the registry kind each one names (morphdev.plugins.GROUP_KINDS).
-GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner",
-               "evaluator": "evaluator", "record": "recorder"}
 INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule",
               "morphdev.simulator:Simulator", "morphdev.learner:Learner", "morphdev.learner:Candidates",
               "morphdev.evaluator:Evaluator", "morphdev.analyze:Analyzer", "morphdev.recorder:Recorder",
@@ -147,7 +144,7 @@ def _first_line(*objs: Any) -> str:
 def config_reference() -> str:
     """Markdown: the run's top-level keys, then every group with its options and keys."""
     from morphdev.config import RunConfig
-    from morphdev.plugins import get_registry
+    from morphdev.plugins import GROUP_KINDS, get_registry
 
     registry = get_registry()
     for name, why in registry.failed.items():
