@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The study at scale of docs/study.md: the paper's key settings on all three robots (MuJoCo)
+# and the quadruped on pybullet and DART, in pieces, 2 one-core jobs at a time. Run it from a
+# checkout of one fixed commit with that checkout's Python (as docs/scripts/fidelity_runs.sh
+# says), e.g.
+#
+#   bash docs/scripts/study_runs.sh .venv/bin/python ../study-sweeps q80 hex oct pyb dart
+#
+# Each piece writes <sweeps dir>/<name>/; run the same line again to resume. The quadruped's
+# reference and G = 60 on MuJoCo are the fidelity run (a) (paper_quadruped), so q80 adds G = 80
+# beside it. Then one analysis of all of them, grouped by engine:
+#
+#   python -m morphdev.analyze <sweeps>/paper_quadruped <sweeps>/mujoco_quadruped_g80 \
+#       <sweeps>/mujoco_hexapod <sweeps>/mujoco_octopod --out docs/results/mujoco_paper
+#   python -m morphdev.analyze <sweeps>/paper_quadruped <sweeps>/pybullet_quadruped \
+#       <sweeps>/dart_quadruped --by sim --out docs/results/cross_engine_paper
+set -u
+py=${1:?python of the checkout}; out=${2:?folder for the sweeps}; shift 2
+common=(-m +experiment=paper generations=300 hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
+run() {
+  local name=$1; shift
+  echo "=== $name start $(date -u +%FT%TZ)"
+  "$py" -m morphdev "${common[@]}" "$@" hydra.sweep.dir="$out/$name" > "$out/$name.log" 2>&1
+  echo "=== $name end $(date -u +%FT%TZ) rc=$?"
+}
+mkdir -p "$out"
+[ $# -gt 0 ] || set -- q80 hex oct pyb dart
+for which in "$@"; do
+  case $which in
+    q80) run mujoco_quadruped_g80 morph=quadruped growth.until=80 'seed=range(10)' ;;
+    hex) run mujoco_hexapod morph=hexapod growth.until=0,20,100 'seed=range(10)' ;;
+    oct) run mujoco_octopod morph=octopod growth.until=0,100 'seed=range(10)' ;;
+    pyb) run pybullet_quadruped sim=pybullet morph=quadruped growth.until=0,60 'seed=range(5)' ;;
+    dart) run dart_quadruped sim=dart morph=quadruped growth.until=0,60 'seed=range(5)' ;;
+    *) echo "unknown piece $which (q80, hex, oct, pyb or dart)" >&2; exit 2 ;;
+  esac
+done
