@@ -21,6 +21,10 @@ CONFIG_MODULE = "morphdev_conf"
 _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--cfg", "-c", "--info", "-i", "--shell-completion", "-sc",
                "--version", "--resolve", "-p", "--package"}
 _MULTIRUN_FLAGS = {"--multirun", "-m"}
+# Hydra's modes, of which a command line takes one (Hydra raises a traceback for two).
+_MODE_FLAGS = {"--run": "--run", "-r": "--run", "--multirun": "--multirun", "-m": "--multirun",
+               "--cfg": "--cfg", "-c": "--cfg", "--info": "--info", "-i": "--info",
+               "--shell-completion": "--shell-completion", "-sc": "--shell-completion"}
 # Hydra's flags that take a value as the next argument (``--cfg job``).
 _VALUE_FLAGS = {"--cfg", "-c", "--package", "-p", "--config-path", "-cp", "--config-name", "-cn",
                 "--config-dir", "-cd", "--experimental-rerun", "--shell-completion", "-sc"}
@@ -49,6 +53,10 @@ def precheck(argv: list[str], fresh: bool = False) -> tuple[list[str], str | Non
     (None for a single run). ``--cfg`` validates and returns; the other informational flags
     return at once.
     """
+    modes = sorted({_MODE_FLAGS[a.split("=")[0]] for a in argv if a.split("=")[0] in _MODE_FLAGS})
+    if len(modes) > 1:
+        fail(f"{' and '.join(modes)}: one at a time (Hydra runs, sweeps, prints the config or its info "
+             "in one command); to see a sweep's config, give --cfg job without --multirun")
     info = [a for a in argv if a in _INFO_FLAGS or a.split("=")[0] in _INFO_FLAGS]
     if info and not any(a.split("=")[0] in ("--cfg", "-c") for a in info):
         return argv, None

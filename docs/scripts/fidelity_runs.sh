@@ -23,7 +23,8 @@ run() {
   echo "=== $name end $(date -u +%FT%TZ) rc=$?"
 }
 mkdir -p "$out"
-for which in "${@:-a b c d}"; do
+[ $# -gt 0 ] || set -- a b c d
+for which in "$@"; do
   case $which in
     a) run paper_quadruped ;;                                   # +experiment=paper
     b) run paper_quadruped_neat learner=neat ;;                 # neat-python instead of MultiNEAT

@@ -72,6 +72,7 @@ CASES = [
     (["morph.max_velocity=0"], "morph.max_velocity=0"),
     (["morph.joint_limit_deg=270"], "morph.joint_limit_deg=270"),
     (["morph.hip_y=-0.086"], "morph.hip_y=-0.086"),
+    (["-m", "growth.until=0,60", "--cfg", "job"], "--cfg and --multirun: one at a time"),
 ]
 
 
