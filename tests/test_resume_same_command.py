@@ -13,7 +13,8 @@ import pytest
 from tests.conftest import run_cli
 from tests.reliability.test_resume import history, start, wait_for_generation
 
-ARGS = ["generations=8", "learner.population=6", "seed=4", "record=false"]
+# 30 generations: a run stopped after generation 2 is still running when the signal lands.
+ARGS = ["generations=30", "learner.population=6", "seed=4", "record=false"]
 
 
 def run_dirs(cwd):
@@ -79,7 +80,7 @@ def test_resume_new_and_another_config_start_fresh_directories(tmp_path):
     assert fresh.returncode == 0 and "continuing" not in fresh.stdout, fresh.stderr
     other = run_cli(*[a for a in ARGS if not a.startswith("seed=")], "seed=5", cwd=tmp_path)
     assert other.returncode == 0 and "continuing" not in other.stdout, other.stderr
-    longer = run_cli(*ARGS, "generations=9", cwd=tmp_path)  # another command: another run
+    longer = run_cli(*ARGS, "generations=31", cwd=tmp_path)  # another command: another run
     assert longer.returncode == 0 and "continuing" not in longer.stdout, longer.stderr
     assert files(run) == kept and len(run_dirs(tmp_path)) == 4
     assert "continuing" in run_cli(*ARGS, cwd=tmp_path).stdout  # the unfinished one is still there

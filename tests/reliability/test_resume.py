@@ -10,7 +10,9 @@ import pytest
 
 from tests.conftest import run_cli
 
-GENS = 8
+# Long enough that a run signalled after an early generation is still running when the signal
+# lands, even when a loaded machine lets the test read the progress lines late.
+GENS = 30
 
 
 def history(run):
@@ -52,7 +54,7 @@ def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
     straight = tmp_path / "straight"
     assert run_cli(*args, f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
     crashed = tmp_path / "crashed"
-    k = random.Random(f"{learner}-kill").randint(1, GENS - 3)
+    k = random.Random(f"{learner}-kill").randint(1, 8)
     proc = start([*args, f"hydra.run.dir={crashed}"], tmp_path)
     wait_for_generation(proc, k)
     proc.send_signal(signal.SIGKILL)

@@ -44,7 +44,7 @@ def gone(procs: list[psutil.Process], within: float) -> bool:
 
 
 def test_sigterm_mid_generation_saves_the_last_generation_and_resume_equals_a_straight_run(tmp_path):
-    args = [*POOL, "generations=8"]
+    args = [*POOL, "generations=30"]
     straight = tmp_path / "straight"
     assert run_cli(*args, f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
     run = tmp_path / "run"
