@@ -40,6 +40,7 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.evaluator import Evaluator, SimulatorSpec
+from morphdev.exits import Stopped
 from morphdev.simulator import BatchResult
 
 from .config import PoolConfig, resolve_workers
@@ -70,6 +71,11 @@ def _exit_text(process) -> str:
         except ValueError:
             return f"was killed by signal {-code}"
     return f"exited with code {code}"
+
+
+def _stop_signal(signum: int) -> KeyboardInterrupt:
+    """The stop a signal means here: KeyboardInterrupt for Ctrl-C, :class:`Stopped` for SIGTERM."""
+    return KeyboardInterrupt() if signum == signal.SIGINT else Stopped(signum)
 
 
 @contextlib.contextmanager
@@ -194,6 +200,10 @@ class PoolEvaluator(Evaluator):
                 except (EOFError, OSError):
                     text = _exit_text(process)
                     self._drop(started)
+                    if process.exitcode in (-signal.SIGINT, -signal.SIGTERM):
+                        # A worker still starting has no handler yet; a Ctrl-C or SIGTERM to the
+                        # process group killed it, and the same signal stops this run too.
+                        raise _stop_signal(-process.exitcode) from None
                     raise _Died(f"{text} while starting", i) from None
                 if msg[0] == "error":  # building the simulator raised: retrying cannot help
                     self._drop(started)

@@ -45,3 +45,34 @@ def test_a_worker_killed_every_few_generations_never_hangs_the_run(tmp_path):
     assert proc.returncode == 0, err[-2000:]
     assert err.count("restarting it") == 4
     assert history(run) == history(straight)
+
+
+def _die_by(signum: int, conn) -> None:
+    """A worker that dies of ``signum`` before it answers, as one still starting does."""
+    import os
+
+    signal.signal(signum, signal.SIG_DFL)
+    os.kill(os.getpid(), signum)
+
+
+@pytest.mark.parametrize("signum,stop", [(signal.SIGINT, KeyboardInterrupt), (signal.SIGTERM, "Stopped")])
+def test_a_worker_killed_by_a_stop_signal_while_starting_stops_the_run(signum, stop):
+    """Ctrl-C or SIGTERM to the process group can kill a worker before it has a handler: the
+    run stops as that signal says (exit 130 / 143, what is saved is kept), not as a failed worker."""
+    from morphdev.evaluator import SimulatorSpec
+    from morphdev.exits import Stopped
+    from morphdev.plugins import get_registry
+    from morphdev_plugins.evaluators.slices import WorkerFailed
+
+    evaluator = get_registry().build("evaluator", "pool", {"workers": 1}, spec=SimulatorSpec("mujoco", {}, {}))
+    ctx = evaluator._ctx
+    parent, child = ctx.Pipe()
+    process = ctx.Process(target=_die_by, args=(signum, child))
+    process.start()
+    child.close()  # as the pool does: the worker holds the only other end
+    expected = KeyboardInterrupt if stop is KeyboardInterrupt else Stopped
+    with pytest.raises(expected) as caught:
+        evaluator._await_ready({0: (process, parent)})
+    assert not isinstance(caught.value, WorkerFailed)
+    assert getattr(caught.value, "signum", signal.SIGINT) == signum
+    evaluator.close()
