@@ -26,7 +26,10 @@ from morphdev.plugins import get_registry
 from . import raw as rawmod
 from .framework import RandomControllers, build, evaluators, label, rss_mb, targets_of, time_evaluate
 from .generation import breakdown
-from .report import render, summary_line
+from .report import render, summary_line, write_section
+
+# The part of results.md this benchmark writes (the other benchmarks write theirs).
+BEGIN, END = "<!-- evaluation-benchmark -->", "<!-- /evaluation-benchmark -->"
 
 ENGINES = ("mujoco", "pybullet", "dart")
 MORPHS = {"quadruped": 4, "octopod": 8}
@@ -172,7 +175,8 @@ def main(argv: list[str] | None = None) -> None:
         results.setdefault("default_run", []).append(line)
     text = render(results)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(text)
+    # Its own part of the file: the other benchmarks' sections (servo, closed loop, soak ...) stay.
+    write_section(args.out, BEGIN, END, f"{BEGIN}\n{text.rstrip()}\n{END}")
     print(f"wrote {args.out}", flush=True)
 
 
