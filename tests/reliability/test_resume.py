@@ -22,11 +22,17 @@ def history(run):
     return [[v for i, v in enumerate(line.split(",")) if i != wall] for line in lines]
 
 
+def _default_ctrl_c() -> None:
+    # A shell without job control starts background commands with Ctrl-C ignored, and Python
+    # keeps an ignored SIGINT ignored: the run under test gets Ctrl-C as a terminal gives it.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(args, cwd, **popen):
     """``python -m morphdev args`` in the background, its output piped (``popen``: more Popen options)."""
     env = {**os.environ}
     env.pop("HYDRA_FULL_ERROR", None)
-    return subprocess.Popen([sys.executable, "-m", "morphdev", *args], cwd=cwd, env=env,
+    return subprocess.Popen([sys.executable, "-m", "morphdev", *args], cwd=cwd, env=env, preexec_fn=_default_ctrl_c,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
 
 
