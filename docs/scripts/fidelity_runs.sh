@@ -16,20 +16,15 @@ set -u
 py=${1:?python of the checkout}; out=${2:?folder for the sweeps}; shift 2
 common=(-m +experiment=paper morph=quadruped growth.until=0,60 'seed=range(10)'
         hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
-run() {
-  local name=$1; shift
-  echo "=== $name start $(date -u +%FT%TZ)"
-  "$py" -m morphdev "${common[@]}" "$@" hydra.sweep.dir="$out/$name" > "$out/$name.log" 2>&1
-  echo "=== $name end $(date -u +%FT%TZ) rc=$?"
-}
+. "$(dirname "$0")/sweep_piece.sh"
 mkdir -p "$out"
 [ $# -gt 0 ] || set -- a b c d
 for which in "$@"; do
   case $which in
-    a) run paper_quadruped ;;                                   # +experiment=paper
-    b) run paper_quadruped_neat learner=neat ;;                 # neat-python instead of MultiNEAT
-    c) run paper_quadruped_pd sim.servo=pd ;;                   # MuJoCo's PD servo
-    d) run paper_quadruped_compact morph.layout=compact ;;      # the earlier robots
+    a) run_piece paper_quadruped ;;                                   # +experiment=paper
+    b) run_piece paper_quadruped_neat learner=neat ;;                 # neat-python instead of MultiNEAT
+    c) run_piece paper_quadruped_pd sim.servo=pd ;;                   # MuJoCo's PD servo
+    d) run_piece paper_quadruped_compact morph.layout=compact ;;      # the earlier robots
     *) echo "unknown run $which (a, b, c or d)" >&2; exit 2 ;;
   esac
 done

@@ -17,21 +17,16 @@
 set -u
 py=${1:?python of the checkout}; out=${2:?folder for the sweeps}; shift 2
 common=(-m +experiment=paper generations=300 hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
-run() {
-  local name=$1; shift
-  echo "=== $name start $(date -u +%FT%TZ)"
-  "$py" -m morphdev "${common[@]}" "$@" hydra.sweep.dir="$out/$name" > "$out/$name.log" 2>&1
-  echo "=== $name end $(date -u +%FT%TZ) rc=$?"
-}
+. "$(dirname "$0")/sweep_piece.sh"
 mkdir -p "$out"
 [ $# -gt 0 ] || set -- q80 hex oct pyb dart
 for which in "$@"; do
   case $which in
-    q80) run mujoco_quadruped_g80 morph=quadruped growth.until=80 'seed=range(10)' ;;
-    hex) run mujoco_hexapod morph=hexapod growth.until=0,20,100 'seed=range(10)' ;;
-    oct) run mujoco_octopod morph=octopod growth.until=0,100 'seed=range(10)' ;;
-    pyb) run pybullet_quadruped sim=pybullet morph=quadruped growth.until=0,60 'seed=range(5)' ;;
-    dart) run dart_quadruped sim=dart morph=quadruped growth.until=0,60 'seed=range(5)' ;;
+    q80) run_piece mujoco_quadruped_g80 morph=quadruped growth.until=80 'seed=range(10)' ;;
+    hex) run_piece mujoco_hexapod morph=hexapod growth.until=0,20,100 'seed=range(10)' ;;
+    oct) run_piece mujoco_octopod morph=octopod growth.until=0,100 'seed=range(10)' ;;
+    pyb) run_piece pybullet_quadruped sim=pybullet morph=quadruped growth.until=0,60 'seed=range(5)' ;;
+    dart) run_piece dart_quadruped sim=dart morph=quadruped growth.until=0,60 'seed=range(5)' ;;
     *) echo "unknown piece $which (q80, hex, oct, pyb or dart)" >&2; exit 2 ;;
   esac
 done
