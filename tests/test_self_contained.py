@@ -8,7 +8,10 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 # Absolute paths of a development machine, and the study's source documents, which live
 # outside the repository (docs/paper.md states what they say).
-OUTSIDE = re.compile(r"(?<![\w.])/(?:work|home|root|Users)/|PAPER-PROTOCOL\.md|AUTHORS-SCENES\.md|\bspec/")
+# The top folders of home and work directories on the machines we know; a path under one
+# of them is somebody's machine.
+MACHINE_ROOTS = ("work", "home", "root", "Users")
+OUTSIDE = re.compile(r"(?<![\w.])/(?:" + "|".join(MACHINE_ROOTS) + r")/|PAPER-PROTOCOL\.md|AUTHORS-SCENES\.md|\bspec/")
 
 
 def tracked_text_files():
@@ -31,5 +34,6 @@ def test_no_file_refers_to_a_path_outside_the_repository():
 
 
 def test_the_pattern_finds_what_it_is_for():
-    assert OUTSIDE.search("see spec/PAPER-PROTOCOL.md") and OUTSIDE.search("cd /work/runs/tree")
+    assert OUTSIDE.search("see spec/PAPER-PROTOCOL.md")
+    assert all(OUTSIDE.search(f"cd /{root}/project") for root in MACHINE_ROOTS)
     assert not OUTSIDE.search("docs/paper.md, /tmp/morphdev-slurm, plugins/legged/conf/morph")
