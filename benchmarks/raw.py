@@ -39,8 +39,12 @@ def mujoco_python(sim, body: Body, targets: np.ndarray) -> None:
             mujoco.mj_step(m, d, nstep=sub)
 
 
-def mujoco_rollout(sim, body: Body, targets: np.ndarray, threads: int) -> None:
-    """``mujoco.rollout`` over the whole control array on ``threads`` threads."""
+def mujoco_rollout(sim, body: Body, targets: np.ndarray, threads: int, pool=None) -> np.ndarray:
+    """``mujoco.rollout`` over the whole control array on ``threads`` threads; final qpos [P, nq].
+
+    ``pool`` is a ``mujoco.rollout.Rollout`` of ``threads`` threads to reuse (a caller running
+    many batches keeps one, as the backend does); without it one is made for this call.
+    """
     import mujoco
     import mujoco.rollout
 
@@ -59,9 +63,17 @@ def mujoco_rollout(sim, body: Body, targets: np.ndarray, threads: int) -> None:
     ctrl[:, :, :a] = targets
     ctrl[:, :, a:] = c.initial_ctrl[a:]
     ctrl = np.repeat(ctrl, sim.episode.substeps, axis=1)
+
+    def run(pool) -> np.ndarray:
+        """The rollout on ``pool``; the final qpos of every episode."""
+        state, _ = pool.rollout(m, datas, np.tile(init, (p, 1)), ctrl, control_spec=mujoco.mjtState.mjSTATE_CTRL,
+                                initial_warmstart=np.zeros((p, m.nv)))
+        return state[:, -1, 1 : 1 + m.nq]  # state layout: [time, qpos, qvel, ...]
+
+    if pool is not None:
+        return run(pool)
     with mujoco.rollout.Rollout(nthread=0 if threads == 1 else threads) as pool:
-        pool.rollout(m, datas, np.tile(init, (p, 1)), ctrl, control_spec=mujoco.mjtState.mjSTATE_CTRL,
-                     initial_warmstart=np.zeros((p, m.nv)))
+        return run(pool)
 
 
 def pybullet_loop(sim, body: Body, targets: np.ndarray) -> None:

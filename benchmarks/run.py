@@ -3,8 +3,14 @@
     python -m benchmarks            # full: every importable engine x quadruped, octopod
     python -m benchmarks --smoke    # ~30 s: MuJoCo (and pybullet) quadruped, few episodes
     python -m benchmarks --engines mujoco --morphs octopod --repeats 5
+    python -m benchmarks --default-run   # also whole runs beside the raw engine (long; whole_run.py)
 
 Prints one line per engine x morphology and writes ``benchmarks/results.md`` (``--out``).
+``--default-run`` adds the whole-run benchmark (:mod:`benchmarks.whole_run`: the default run,
+``+experiment=paper`` for each robot and ``morph=octopod``, each with the raw engine's time
+for the same episodes, and the paper study's projected wall time) in a section of its own,
+and times the real ``python -m morphdev`` into ``benchmarks/default_run.txt``; with
+``--smoke``, the whole runs are tiny and the real run is left out.
 Timings are a benchmark, never a test: the smoke test only checks that this runs.
 """
 from __future__ import annotations
@@ -24,6 +30,7 @@ from morphdev.episode import EpisodeConfig
 from morphdev.plugins import get_registry
 
 from . import raw as rawmod
+from . import whole_run
 from .framework import RandomControllers, build, evaluators, label, rss_mb, targets_of, time_evaluate
 from .generation import breakdown
 from .report import render, summary_line, write_section
@@ -39,10 +46,12 @@ ENGINE_MODULES = {"mujoco": "mujoco", "pybullet": "pybullet", "dart": "dartpy"}
 
 
 def load() -> str:
+    """The load average (1, 5, 15 min) as text."""
     return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def importable(engine: str) -> bool:
+    """Whether ``engine``'s Python module imports here."""
     try:
         __import__(ENGINE_MODULES[engine])
         return True
@@ -51,6 +60,7 @@ def importable(engine: str) -> bool:
 
 
 def same(fitness: np.ndarray, ref: np.ndarray) -> str:
+    """How ``fitness`` compares with ``ref``: bitwise, or the largest difference."""
     if np.array_equal(fitness, ref):
         return "bitwise"
     return f"max diff {np.max(np.abs(fitness - ref)):.1e}"
@@ -116,6 +126,7 @@ def projection(results: dict, g: dict) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """``python -m benchmarks``: measure, print a line each, write its sections of results.md."""
     parser = argparse.ArgumentParser(prog="python -m benchmarks", description=__doc__.splitlines()[0])
     parser.add_argument("--smoke", action="store_true", help="a ~30 s run that exercises every part")
     parser.add_argument("--engines", nargs="+", default=None, choices=ENGINES)
@@ -127,7 +138,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--ray", action=argparse.BooleanOptionalAction, default=None, help="measure evaluator=ray")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--default-run", action="store_true",
-                        help="also time the real `python -m morphdev` (~2 min) into benchmarks/default_run.txt")
+                        help="also run the whole-run benchmark (benchmarks/whole_run.py: whole runs of the default "
+                             "and paper configs beside the raw engine; long) and time the real `python -m morphdev` "
+                             "into benchmarks/default_run.txt")
     parser.add_argument("--out", type=Path, default=Path(__file__).with_name("results.md"))
     args = parser.parse_args(argv)
     smoke = args.smoke
@@ -160,7 +173,7 @@ def main(argv: list[str] | None = None) -> None:
     ru_kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     results["peak"] = {"self_mb": ru_self, "children_mb": ru_kids}
     results["meta"] = {
-        "command": "python -m benchmarks" + (" --smoke" if smoke else ""),
+        "command": "python -m benchmarks" + (" --smoke" if smoke else "") + (" --default-run" if args.default_run else ""),
         "mode": "smoke" if smoke else "full", "cores": len(os.sched_getaffinity(0)),
         "python": platform.python_version(), "versions": versions(args.engines),
         "load_before": before, "load_after": load(),
@@ -169,18 +182,29 @@ def main(argv: list[str] | None = None) -> None:
                             "'Measured here'.")
     if smoke:
         results["notes"].append("smoke mode: few episodes, one repeat, NEAT population 20; numbers are not meaningful")
+    whole = None
     if args.default_run:
-        time_default_run(Path(__file__).with_name("default_run.txt"))
+        # The same episodes on the raw engine, in this invocation: the whole-run ratio.
+        configs = {n: whole_run.CONFIGS[n] for n in (whole_run.SMOKE_CONFIGS if smoke else whole_run.CONFIGS)}
+        extra = whole_run.SMOKE if smoke else []
+        whole = whole_run.render(whole_run.run_all(configs, extra), results["meta"]["command"], smoke, extra)
+        if not smoke:  # the CLI's own wall, interpreter start and Hydra included
+            time_default_run(Path(__file__).with_name("default_run.txt"))
     for line in default_run_notes():
         results.setdefault("default_run", []).append(line)
+    results["default_run"].append("beside the raw engine on the same episodes: the 'Whole run' section "
+                                  "(`python -m benchmarks --default-run` or `python -m benchmarks.whole_run`)")
     text = render(results)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     # Its own part of the file: the other benchmarks' sections (servo, closed loop, soak ...) stay.
     write_section(args.out, BEGIN, END, f"{BEGIN}\n{text.rstrip()}\n{END}")
+    if whole is not None:
+        whole_run.write(args.out, whole)
     print(f"wrote {args.out}", flush=True)
 
 
 def importable_ray() -> bool:
+    """Whether Ray (an optional extra) imports here."""
     try:
         import ray  # noqa: F401
 
@@ -190,6 +214,7 @@ def importable_ray() -> bool:
 
 
 def versions(engines: list[str]) -> str:
+    """The installed versions of ``engines``' packages, as text."""
     names = {"mujoco": "mujoco-core", "pybullet": "pybullet", "dart": "dartpy"}
     out = []
     for e in engines:
