@@ -20,7 +20,7 @@ from morphdev.episode import EpisodeConfig
 from morphdev.evaluator import SimulatorSpec
 from morphdev.learner import Candidates
 from morphdev.plugins import get_registry
-from morphdev_plugins.evaluators.slices import WorkerFailed, contiguous_slices
+from morphdev_plugins.evaluators.slices import WorkerFailed, contiguous_slices, dispatch_chunks
 from tests.conftest import shipped_option
 
 SHORT = EpisodeConfig(control_steps=10)  # 200 physics steps: the same code paths, faster
@@ -108,6 +108,21 @@ def test_slices_are_contiguous_and_cover_the_population():
     assert contiguous_slices(1, 4) == [(0, 1)]
 
 
+def test_pool_chunks_cover_the_population_in_order_and_shrink_to_single_episodes():
+    assert dispatch_chunks(16, 2) == [(0, 4), (4, 7), (7, 10), (10, 12), (12, 13), (13, 14), (14, 15), (15, 16)]
+    for population in (1, 2, 3, 7, 16, 50, 333):
+        for workers in (2, 3, 8):
+            chunks = dispatch_chunks(population, workers)
+            assert chunks[0][0] == 0 and chunks[-1][1] == population
+            assert all(b == c for (_, b), (c, _) in zip(chunks, chunks[1:]))  # contiguous, in order
+            sizes = [b - a for a, b in chunks]
+            assert min(sizes) == 1 and sizes == sorted(sizes, reverse=True)
+            assert len(chunks) >= min(workers, population)  # every started worker gets one
+            assert len(chunks) <= 2 * workers * (1 + np.log(population))  # few round trips
+    assert dispatch_chunks(50, 1) == [(0, 50)]  # one worker: one call
+    assert dispatch_chunks(0, 2) == [(0, 0)]
+
+
 # -- same seed, same fitness ----------------------------------------------------------------
 
 @pytest.mark.slow
@@ -141,7 +156,7 @@ def test_mujoco_every_evaluator_is_bitwise_serial(mujoco_pool):
 def test_pybullet_pool_is_bitwise_serial():
     pytest.importorskip("pybullet")
     b = body(4, 0.3)
-    cands = RandomCandidates(4, b.n_controls, seed=3)
+    cands = RandomCandidates(9, b.n_controls, seed=3)  # 6 chunks over 2 workers
     serial, pool = evaluator("serial", "pybullet"), evaluator("pool", "pybullet", workers=2)
     try:
         ref, got = serial.evaluate(b, cands), pool.evaluate(b, cands)

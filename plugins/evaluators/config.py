@@ -27,7 +27,7 @@ class BatchedConfig:
 
 @dataclass
 class PoolConfig:
-    """``evaluator=pool``: persistent worker processes, one contiguous slice each."""
+    """``evaluator=pool``: persistent worker processes, each given chunks of episodes when free."""
 
     workers: int = bounded(0, ge=0, help="worker processes; 0: all cores of this process")
     start_method: str = bounded("spawn", choices=START_METHODS, help="multiprocessing context (never fork)")

@@ -6,14 +6,19 @@ state. Here each worker is a ``spawn``/``forkserver`` process (never ``fork``: e
 threads and GL/solver state that a fork copies half-way) with its own pipe. Workers start
 once, on the first generation, and rebuild their simulator from the
 :class:`~morphdev.evaluator.SimulatorSpec` (a name and plain dicts) through the registry;
-they keep the compiled-model cache across generations. Per generation, worker ``i`` gets
-the contiguous slice ``i`` of the population's targets and the body (a frozen dataclass of
-tuples and floats); only numbers come back.
+they keep the compiled-model cache across generations. Per generation, the population's
+targets are cut into contiguous chunks that shrink towards the end
+(:func:`~.slices.dispatch_chunks`: large first, single episodes last) and each chunk goes,
+with the body (a frozen dataclass of tuples and floats), to whichever worker is free; only
+numbers come back, into the chunk's place, so the result is in population order whichever
+worker ran what. Episodes differ in cost (their contacts): equal halves would leave one
+worker idle while the other finishes, and handing out one chunk per reply keeps the round
+trips to a few per worker.
 
 Faults: every wait is bounded (``timeout``, ``start_timeout``). A worker that dies or
-times out is reaped, restarted and given its slice again, ``retries`` times; then the pool
+times out is reaped, restarted and given its chunk again, ``retries`` times; then the pool
 shuts down and :class:`~.slices.WorkerFailed` names the worker, its pid, the engine and the
-slice. ``close()`` stops and joins every worker, so no zombie is left.
+chunk's episodes. ``close()`` stops and joins every worker, so no zombie is left.
 
 Stopping: a worker starts with SIGINT blocked and then ignores it, so a Ctrl-C (which the
 terminal sends to every process of the group) reaches only the main process, which stops
@@ -31,6 +36,7 @@ import sys
 import threading
 import time
 import weakref
+from collections import deque
 from dataclasses import dataclass
 from multiprocessing import get_context
 from multiprocessing.connection import Connection, wait
@@ -44,7 +50,7 @@ from morphdev.exits import Stopped
 from morphdev.simulator import BatchResult
 
 from .config import PoolConfig, resolve_workers
-from .slices import WorkerFailed, arrays_to_result, contiguous_slices
+from .slices import WorkerFailed, arrays_to_result, dispatch_chunks
 from .worker import serve
 
 
@@ -242,24 +248,25 @@ class PoolEvaluator(Evaluator):
 
     # -- one generation ---------------------------------------------------------------
     def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
-        """Slice ``i`` of ``targets`` to worker ``i``; retry a dead worker's slice."""
+        """Chunks of ``targets`` to whichever worker is free; retry a dead worker's chunk."""
         targets = np.ascontiguousarray(targets, dtype=np.float64)
-        slices = contiguous_slices(len(targets), self.workers)
-        self._ensure_started(len(slices))
-        results: list = [None] * len(slices)
-        failures = [0] * len(slices)
-        deadline = {}
+        chunks = dispatch_chunks(len(targets), self.workers)
+        started = min(self.workers, len(chunks))
+        self._ensure_started(started)
+        results: list = [None] * len(chunks)
+        failures = [0] * len(chunks)
+        todo = deque(range(len(chunks)))  # chunks not handed out yet, in population order
+        running: dict[int, int] = {}  # worker -> the chunk it is running
+        deadline: dict[int, float] = {}
         try:
-            for i, (a, b) in enumerate(slices):
-                self._send(i, body, targets[a:b])
-                deadline[i] = time.monotonic() + self.config.timeout
-            pending = set(range(len(slices)))
-            while pending:
+            for i in range(started):
+                self._hand_out(i, todo.popleft(), running, chunks, body, targets, deadline)
+            while running:
                 objects = {}
-                for i in pending:
+                for i in running:
                     objects[self._pool[i].conn] = i
                     objects[self._pool[i].process.sentinel] = i
-                left = min(deadline[i] for i in pending) - time.monotonic()
+                left = min(deadline[i] for i in running) - time.monotonic()
                 handled = set()
                 for obj in wait(list(objects), timeout=max(0.0, left)):
                     i = objects[obj]
@@ -267,22 +274,32 @@ class PoolEvaluator(Evaluator):
                         continue
                     handled.add(i)
                     try:
-                        results[i] = self._receive(i)
-                        pending.discard(i)
+                        results[running[i]] = self._receive(i)
                     except _Died as err:
-                        self._retry(i, str(err), failures, slices, body, targets, deadline)
+                        self._retry(i, str(err), failures, running, chunks, body, targets, deadline)
+                        continue
+                    del running[i]
+                    if todo:
+                        self._hand_out(i, todo.popleft(), running, chunks, body, targets, deadline)
                 now = time.monotonic()
-                for i in sorted(pending - handled):
+                for i in sorted(set(running) - handled):
                     if now > deadline[i]:
                         self._kill(i)
                         why = f"took longer than timeout={self.config.timeout:g} s"
-                        self._retry(i, why, failures, slices, body, targets, deadline)
+                        self._retry(i, why, failures, running, chunks, body, targets, deadline)
         except BaseException:
             # Replies still on their way would be read as the next generation's: start over.
-            # The slices' work is lost anyway, so the workers get little time to finish it.
+            # The chunks' work is lost anyway, so the workers get little time to finish it.
             _stop(self._pool, grace=1.0)
             raise
         return arrays_to_result(results)
+
+    def _hand_out(self, i, c, running, chunks, body, targets, deadline) -> None:
+        """Send chunk ``c`` to worker ``i`` and start its clock."""
+        a, b = chunks[c]
+        running[i] = c
+        self._send(i, body, targets[a:b])
+        deadline[i] = time.monotonic() + self.config.timeout
 
     def _send(self, i: int, body: Body, part: np.ndarray) -> None:
         try:
@@ -300,13 +317,14 @@ class PoolEvaluator(Evaluator):
             return msg[1]
         raise RuntimeError(f"{self._label(i)} raised while simulating:\n{msg[1]}")
 
-    def _retry(self, i, why, failures, slices, body, targets, deadline) -> None:
-        """Restart worker ``i`` and resend its slice, or raise WorkerFailed."""
-        a, b = slices[i]
+    def _retry(self, i, why, failures, running, chunks, body, targets, deadline) -> None:
+        """Restart worker ``i`` and resend the chunk it was running, or raise WorkerFailed."""
+        c = running[i]
+        a, b = chunks[c]
         pid = self._pool[i].pid if self._pool[i] is not None else None
         while True:
-            failures[i] += 1
-            if failures[i] > self.config.retries:
+            failures[c] += 1
+            if failures[c] > self.config.retries:
                 raise WorkerFailed(
                     f"{self._label(i, pid)} {why} while running episodes {a}..{b - 1}; it was "
                     f"restarted {self.config.retries} time(s) for this slice; giving up")
@@ -320,8 +338,7 @@ class PoolEvaluator(Evaluator):
                 why = err.args[0]
                 continue
             pid = self._pool[i].pid
-            self._send(i, body, targets[a:b])
-            deadline[i] = time.monotonic() + self.config.timeout
+            self._hand_out(i, c, running, chunks, body, targets, deadline)
             return
 
     def close(self) -> None:

@@ -1,4 +1,4 @@
-"""What the parallel evaluators share: contiguous slices, plain-data results, the failure."""
+"""What the parallel evaluators share: contiguous slices and chunks, plain-data results, the failure."""
 from __future__ import annotations
 
 import numpy as np
@@ -37,3 +37,22 @@ def arrays_to_result(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> 
         front_end=np.concatenate([p[1] for p in parts]),
         unstable=np.concatenate([p[2] for p in parts]),
     )
+
+
+def dispatch_chunks(population: int, workers: int, taper: int = 2) -> list[tuple[int, int]]:
+    """Contiguous (start, stop) chunks covering ``range(population)`` in order, shrinking to one.
+
+    The pool hands them out one at a time to whichever worker is free. Episodes differ in
+    cost (their contacts), so equal halves leave one worker idle at the end; each chunk
+    here is ``1/(taper * workers)`` of what is left, so the early ones are large (few round
+    trips) and the last ones are single episodes: the workers finish within about one
+    episode of each other. One worker gets everything in one chunk.
+    """
+    if workers <= 1:  # nobody to balance against: one call
+        return [(0, population)]
+    out, start = [], 0
+    while start < population:
+        size = max(1, -(-(population - start) // (taper * workers)))
+        out.append((start, start + size))
+        start += size
+    return out or [(0, 0)]  # an empty population is still one (empty) call, as with slices

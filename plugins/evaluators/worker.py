@@ -1,10 +1,10 @@
-"""The loop a pool worker process runs: rebuild the simulator from plain data, run slices.
+"""The loop a pool worker process runs: rebuild the simulator from plain data, run chunks.
 
 Kept apart from :mod:`.pool` and light to import, because every spawned worker imports it.
 The protocol over the worker's pipe (each message a tuple of plain data and numpy arrays):
 
     worker -> main   ("ready", pid)                     once the simulator is built
-    main -> worker   ("run", body, targets[S, K, A])    one slice of a generation
+    main -> worker   ("run", body, targets[S, K, A])    one chunk of a generation's episodes
     worker -> main   ("ok", (front_start, front_end, unstable))
     worker -> main   ("error", traceback text)          the simulator raised
     main -> worker   ("stop",)                          or EOF: leave the loop, exit
