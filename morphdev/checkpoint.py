@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from .config import ConfigError
-from .rundir import read_json, write_json
+from .rundir import encode_json, read_json, write_text
 
 FORMAT = 1
 FILE = "checkpoint.json"
@@ -64,8 +64,18 @@ def set_rng_state(state: dict) -> None:
 
 def save(run_dir: Path, data: dict) -> None:
     """Write ``data`` (with the format number) as the run's checkpoint; WriteFailed leaves the old one."""
+    write(run_dir, encode(data))
+
+
+def encode(data: dict) -> str:
+    """The checkpoint file's text for ``data``: a snapshot that later changes to ``data`` cannot reach."""
     # Compact: written every generation, read only by resume; indenting it cost ~5x the time.
-    write_json(Path(run_dir) / FILE, {"format": FORMAT, **data}, indent=None)
+    return encode_json({"format": FORMAT, **data}, indent=None)
+
+
+def write(run_dir: Path, text: str) -> None:
+    """Write :func:`encode`'s text as the run's checkpoint; WriteFailed leaves the old one."""
+    write_text(Path(run_dir) / FILE, text)
 
 
 def load(run_dir: Path) -> dict | None:

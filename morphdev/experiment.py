@@ -6,11 +6,15 @@
         batch   = learner.ask()
         results = evaluator.evaluate(body, batch)
         learner.tell(results.fitness)
-        hooks.morphdev_generation_save(...)   # best.json, history.csv, checkpoint.json
+        writer.wait()                         # generation g-1's files are on disk
+        hooks.morphdev_generation_save(...)   # history.csv row; best.json, checkpoint.json queued
         hooks.morphdev_generation_end(...)    # recorder, progress, third-party reporters
 
 The files and lines a run leaves are hook implementations registered for the run
 (:mod:`morphdev.outputs`, :class:`~morphdev.progress.Progress`, a recorder plugin's).
+best.json and the checkpoint are written by the run's writer thread (:mod:`morphdev.writer`)
+while the next generation simulates; the run waits for it before summary.json and when it
+stops, so the files on disk are always those of whole generations.
 """
 from __future__ import annotations
 
@@ -168,25 +172,29 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
         run.started = time.perf_counter()
         for g in range(run.last_saved + 1, p.run.generations):
             _generation(run, g, hook)
+        run.writer.wait()  # the last generation's checkpoint, before summary.json says the run is done
         summary = summary_of(run)
         hook.morphdev_run_end(run=run, summary=summary)
         ended = True
     except KeyboardInterrupt as stop:
         handlers = _quiet_stop()
+        failed = _drain(run)  # the generation on its way to disk is saved before the message names it
         report.end_bar()  # the bar's line ends before the message
+        if isinstance(failed, WriteFailed):
+            _write_failed(report, failed, run, saved, out.path)
         lead = "" if isinstance(stop, Stopped) else "\n"  # after the terminal's ^C
         report.note(f"{lead}morphdev: {stop_reason(stop)}; {_saved_text(_last_saved(run, saved), out.path)}",
                     error=True)
         raise SystemExit(exit_code(stop)) from None
     except WriteFailed as err:
         handlers = _quiet_stop()
+        _drain(run)
         report.end_bar()
-        report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), out.path)} once there is "
-                    "room again", error=True)
-        raise SystemExit(EXIT_WRITE_FAILED) from None
+        _write_failed(report, err, run, saved, out.path)
     finally:
         if run is not None:
             try:
+                _drain(run)  # nothing is written into the directory once the run lets go of it
                 if not ended:
                     hook.morphdev_run_end(run=run, summary=None)
             finally:
@@ -219,9 +227,22 @@ def _generation(run: Run, g: int, hook) -> None:
     row.update(learner_values(run.learner))
     run.rows.append(row)
     run.generation, run.stage, run.body, run.result = g, stage, body, result
+    # One generation in flight: the previous one's files are on disk (or its failed write is
+    # raised here) before this one's are queued.
+    run.writer.wait()
     hook.morphdev_generation_save(generation=g, record=row, run=run)
-    run.last_saved = g
     hook.morphdev_generation_end(generation=g, record=row, run_dir=str(run.path), run=run)
+
+
+def _drain(run: Run | None) -> BaseException | None:
+    """Let the run's writer finish the generation it is writing; its error, if a write failed."""
+    return run.writer.close() if run is not None else None
+
+
+def _write_failed(report: Progress, err: WriteFailed, run: Run | None, saved: dict | None, path: Path) -> None:
+    report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), path)} once there is "
+                "room again", error=True)
+    raise SystemExit(EXIT_WRITE_FAILED) from None
 
 
 def _last_saved(run: Run | None, saved: dict | None) -> int:

@@ -58,18 +58,23 @@ def morphdev_run_start(run) -> None:
 def morphdev_generation_save(generation: int, record: dict, run) -> None:
     """Store finished generation ``generation`` (row ``record``, as in ``morphdev_generation_end``).
 
-    The core's implementations write best.json (``tryfirst``), append the row to history.csv
-    (a wrapper: the row is cut off again if a later write fails) and save checkpoint.json
-    (``trylast``). The checkpoint is the commit point: anything written before it is written
-    again, identically, when a resumed run repeats the generation, so an implementation here
-    must write only what a repeat rewrites the same (one registered by ``run.register`` and
-    marked ``trylast`` runs after the checkpoint). Return nothing; an exception stops the run.
+    The core's implementations append the row to history.csv (a wrapper: the row is cut off
+    again if a later write fails), build best.json (``tryfirst``) and checkpoint.json
+    (``trylast``) and hand both to the run's writer thread, which writes them, best.json first,
+    while the next generation runs. When this hook is called, the previous generation's files
+    are on disk and the row is in history.csv. The checkpoint is the commit point: anything
+    written before it is written again, identically, when a resumed run repeats the generation,
+    so an implementation here must write only what a repeat rewrites the same (one registered
+    by ``run.register`` and marked ``trylast`` runs after the checkpoint is queued; it is on
+    disk, ``run.last_saved``, by the next generation's save). Return nothing; an exception
+    stops the run.
     """
 
 
 @hookspec
 def morphdev_generation_end(generation: int, record: dict, run_dir: str, run) -> None:
-    """Called after every generation's evaluation and checkpoint, in the main process.
+    """Called after every generation's evaluation and save hook, in the main process (its
+    checkpoint may still be on its way to disk: ``run.last_saved`` says which one is there).
 
     ``record`` is the generation's row of ``history.csv`` as a dict (generation, stage, the
     morphology's growth quantity such as leg_length_m, best, median, ...); ``run_dir`` the run

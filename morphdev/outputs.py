@@ -6,6 +6,12 @@ which is the commit point (a resumed run repeats the generation after the checkp
 rewrites both identically). Hence best.json ``tryfirst``, the checkpoint ``trylast``, and
 history.csv as a wrapper around both, so that the row is cut off again if a write after it
 fails (history.csv then stays that of the last saved generation).
+
+The history row is appended at once (one unbuffered write); best.json and the checkpoint go
+to the run's writer (:class:`morphdev.writer.Writer`) as one batch, best.json first. Their
+text is encoded here, on the main thread: a learner's state may share lists and arrays with
+the learner, which the next generation changes while the writer is still writing. What the
+writer thread does is what waits for the disk: write, fsync, rename.
 """
 from __future__ import annotations
 
@@ -16,7 +22,7 @@ import numpy as np
 
 from . import __version__, checkpoint
 from .hookspecs import hookimpl
-from .rundir import WriteFailed
+from .rundir import WriteFailed, encode_json
 
 
 class History:
@@ -29,12 +35,15 @@ class History:
     @hookimpl(wrapper=True)
     def morphdev_generation_save(self, record: dict, run):
         size = run.files.append_history(record, run.fields)
+        run.pending = _Batch(run.files, size)
         try:
             return (yield)
         except WriteFailed:
             with contextlib.suppress(OSError):
                 run.files.truncate_history(size)
             raise
+        finally:
+            run.pending = None  # submitted by the checkpoint, or dropped with the generation
 
 
 class Best:
@@ -55,7 +64,7 @@ class Best:
             "stage": run.stage, name: record[name], **run.description["best"], "sim": run.plan.names["sim"],
             "controller": run.learner.best(),
         }
-        run.files.write_best(run.best)
+        run.pending.best = encode_json(run.best)
 
 
 class Checkpoint:
@@ -63,11 +72,32 @@ class Checkpoint:
 
     @hookimpl(trylast=True)
     def morphdev_generation_save(self, generation: int, run) -> None:
-        checkpoint.save(run.path, {
+        run.pending.checkpoint = checkpoint.encode({
             "fingerprint": run.fingerprint, "generation": generation, "learner": learner_state(run.learner),
             "rng": checkpoint.rng_state(), "rows": run.rows, "evaluations": run.evaluations,
             "best_ever": run.best_ever, "best": run.best, "wall_s": run.wall(),
         })
+        run.writer.submit(generation, run.pending)
+
+
+class _Batch:
+    """One generation's writes for the run's writer: best.json (if it improved), then the
+    checkpoint; if either fails, the generation's history row (at ``size``) is cut off again."""
+
+    def __init__(self, files, size: int):
+        self.files, self.size = files, size
+        self.best: str | None = None
+        self.checkpoint: str | None = None
+
+    def __call__(self) -> None:
+        try:
+            if self.best is not None:
+                self.files.write_best_text(self.best)
+            checkpoint.write(self.files.path, self.checkpoint)
+        except WriteFailed:
+            with contextlib.suppress(OSError):
+                self.files.truncate_history(self.size)
+            raise
 
 
 class Summary:

@@ -11,6 +11,7 @@ import time
 from typing import Any
 
 from .rundir import RunDir, history_fields
+from .writer import Writer
 
 
 class Run:
@@ -27,6 +28,11 @@ class Run:
     None before the first generation) and ``wall_before`` (wall time of earlier sessions, s);
     ``last_saved`` is the last generation whose checkpoint is on disk (-1: none).
 
+    ``writer`` (:class:`~morphdev.writer.Writer`) writes best.json and the checkpoint in the
+    background: while a generation's hooks run, its checkpoint may still be on its way, so
+    ``last_saved`` can be the generation before (it follows the writer, never runs ahead of
+    the disk). ``pending`` is the generation's batch for the writer while the save hook runs.
+
     The generation just finished, while its hooks run: ``generation``, ``stage``, ``body``,
     ``result`` (the :class:`~morphdev.evaluator.Evaluation`), ``improved``
     (its best beat every earlier one) and :attr:`last`.
@@ -42,10 +48,20 @@ class Run:
         self.rows: list[dict] = []
         self.evaluations, self.best_ever, self.best, self.wall_before = 0, -math.inf, None, 0.0
         self.generation, self.stage, self.body, self.result, self.improved = -1, 0.0, None, None, False
-        self.last_saved = -1
+        self.writer = Writer()
+        self.pending = None
         self.started = time.perf_counter()
         self._pm = plugin_manager
         self._plugins: list[Any] = []
+
+    @property
+    def last_saved(self) -> int:
+        """The last generation whose checkpoint is on disk (-1: none)."""
+        return self.writer.saved
+
+    @last_saved.setter
+    def last_saved(self, generation: int) -> None:  # a resumed run's, before its first generation
+        self.writer.saved = generation
 
     @property
     def last(self) -> bool:

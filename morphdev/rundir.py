@@ -64,16 +64,24 @@ def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
     On a failed write the temp file is removed (it may hold the last free blocks) and
     :class:`WriteFailed` is raised; ``path`` keeps its previous content.
     """
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
+    write_text(path, encode_json(data, indent))
+
+
+def encode_json(data: Any, indent: int | None = 2) -> str:
+    """``data`` as the text :func:`write_json` writes (``indent=None``: compact)."""
     separators = None if indent is not None else (",", ":")
     # json.dumps, not json.dump: only the one-shot encoder runs in C (json.dump streams through
     # the pure-Python encoder, which is slow for a NEAT checkpoint).
-    text = json.dumps(data, indent=indent, separators=separators, sort_keys=False, default=_plain)
+    return json.dumps(data, indent=indent, separators=separators, sort_keys=False, default=_plain) + "\n"
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write ``text`` atomically and durably (temp file, fsync, rename); WriteFailed as :func:`write_json`."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
     with _replacing(path, tmp):
         with open(tmp, "w") as fh:
             fh.write(text)
-            fh.write("\n")
             fh.flush()
             os.fsync(fh.fileno())
 
@@ -212,6 +220,10 @@ class RunDir:
 
     def write_best(self, data: dict) -> None:
         write_json(self.path / "best.json", data)
+
+    def write_best_text(self, text: str) -> None:
+        """best.json from :func:`encode_json`'s text (encoded on the main thread, written by the run's writer)."""
+        write_text(self.path / "best.json", text)
 
     def write_summary(self, data: dict) -> None:
         write_json(self.path / "summary.json", data)
