@@ -34,7 +34,24 @@ INPUT_TYPES = ("input", "bias")
 
 
 def _name(enum_value: Any) -> str:
+    # Every gene of every genome names its type and activation, every generation: reading a
+    # pybind11 enum's ``name`` costs ~10x a dict look-up. The key holds the type because
+    # MultiNEAT's enums of different types compare equal by number.
+    try:
+        key = (type(enum_value), enum_value)
+        return _NAMES[key]
+    except KeyError:
+        name = _NAMES[key] = _enum_name(enum_value)
+        return name
+    except TypeError:  # unhashable
+        return _enum_name(enum_value)
+
+
+def _enum_name(enum_value: Any) -> str:
     return str(getattr(enum_value, "name", enum_value)).split(".")[-1].lower()
+
+
+_NAMES: dict[tuple[type, Any], str] = {}
 
 
 def genome_data(genome: Any) -> dict:
