@@ -5,8 +5,9 @@ Writing a file safely (temp file, ``fsync``, rename) mostly waits for the disk. 
 loop hands the writer a finished generation as one *batch*: a function that writes the files
 from data built beforehand on the main thread (text already encoded, rows copied), so nothing
 the loop changes afterwards can reach the files. Batches run one at a time, in the order
-given, and at most one is in flight: :meth:`Writer.submit` first waits for the one before,
-so the loop never runs more than a generation ahead of the disk and memory stays flat.
+given (a one-thread :class:`~concurrent.futures.ThreadPoolExecutor`), and at most one is in
+flight: :meth:`Writer.submit` first waits for the one before, so the loop never runs more
+than a generation ahead of the disk and memory stays flat.
 
 A batch that raises (``WriteFailed``: disk full) is kept and raised again on the main thread
 by the next :meth:`~Writer.wait` or :meth:`~Writer.submit`; nothing is written after it.
@@ -15,7 +16,8 @@ by the next :meth:`~Writer.wait` or :meth:`~Writer.submit`; nothing is written a
 """
 from __future__ import annotations
 
-import threading
+from concurrent.futures import Future, ThreadPoolExecutor
+from concurrent.futures import wait as wait_for
 from typing import Callable
 
 
@@ -28,38 +30,41 @@ class Writer:
     def __init__(self, saved: int = -1, name: str = "morphdev-writer"):
         self.saved = saved
         self._name = name
-        self._cond = threading.Condition()
-        self._batch: tuple[int, Callable[[], None]] | None = None
+        self._pool: ThreadPoolExecutor | None = None
+        self._future: Future | None = None
         self._error: BaseException | None = None
-        self._closing = False
-        self._thread: threading.Thread | None = None
+        self._closed = False
 
     def submit(self, generation: int, batch: Callable[[], None]) -> None:
         """Run ``batch()`` in the writer thread once the batch before it has completed; its
         completion makes ``generation`` :attr:`saved`. Raises the error of an earlier batch."""
         self.wait()
-        with self._cond:
-            if self._closing:
-                raise RuntimeError("the run's writer is closed")
-            self._batch = (generation, batch)
-            if self._thread is None:
-                # A daemon: a process that ends without closing the writer (an error in a
-                # caller's code) is not kept alive by it; a run always closes it.
-                self._thread = threading.Thread(target=self._work, name=self._name, daemon=True)
-                self._thread.start()
-            self._cond.notify_all()
+        if self._closed:
+            raise RuntimeError("the run's writer is closed")
+        if self._pool is None:
+            self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix=self._name)
+        self._future = self._pool.submit(self._run, generation, batch)
+
+    def _run(self, generation: int, batch: Callable[[], None]) -> None:
+        batch()
+        self.saved = generation  # in the writer thread: the moment the checkpoint is on disk
 
     def wait(self) -> None:
         """Block until the batch in flight (if any) has completed; raise its error if it failed."""
-        with self._cond:
-            while self._batch is not None and self._error is None:
-                self._cond.wait()
-            if self._error is not None:
-                raise self._error
+        if self._future is not None:
+            wait_for([self._future])
+            error = self._future.exception()
+            self._future = None
+            if error is not None:
+                self._error = error
+        if self._error is not None:
+            raise self._error
 
     @property
     def error(self) -> BaseException | None:
         """The error of a failed batch (None: every batch so far completed)."""
+        if self._future is not None and self._future.done():
+            self._error = self._error or self._future.exception()
         return self._error
 
     def close(self) -> BaseException | None:
@@ -68,32 +73,12 @@ class Writer:
         Always called when a run ends, however it ends: files stay those of whole generations,
         and nothing is written into the run directory after the run has let go of it.
         """
-        with self._cond:
-            self._closing = True
-            self._cond.notify_all()
-            thread = self._thread
-        if thread is not None:
-            thread.join()
+        try:
+            self.wait()
+        except BaseException:  # noqa: BLE001 - returned, not raised: the caller decides
+            pass
+        self._closed = True
+        if self._pool is not None:
+            self._pool.shutdown(wait=True)
+            self._pool = None
         return self._error
-
-    def _work(self) -> None:
-        while True:
-            with self._cond:
-                while self._batch is None and not self._closing:
-                    self._cond.wait()
-                if self._batch is None:
-                    return
-                generation, batch = self._batch
-            try:
-                batch()
-            except BaseException as err:  # noqa: BLE001 - raised again on the main thread
-                with self._cond:
-                    self._error = err
-                    self._batch = None
-                    self._closing = True  # nothing is written after a failed batch
-                    self._cond.notify_all()
-                return
-            with self._cond:
-                self.saved = generation
-                self._batch = None
-                self._cond.notify_all()

@@ -42,7 +42,7 @@ def history(run_dir: Path) -> list[list[str]]:
 
 
 def writer_threads() -> list[threading.Thread]:
-    return [t for t in threading.enumerate() if t.name == "morphdev-writer"]
+    return [t for t in threading.enumerate() if t.name.startswith("morphdev-writer")]
 
 
 class Watch:
@@ -111,7 +111,7 @@ def test_the_writer_thread_writes_best_then_checkpoint_one_generation_behind_and
     spy = watch()
     run_dir = tmp_path / "run"
     summary = run_experiment(plan(OmegaConf.create(CFG)), run_dir, CFG)
-    assert {name for _, _, name in writes} == {"morphdev-writer"}  # none on the main thread
+    assert {name.split("_")[0] for _, _, name in writes} == {"morphdev-writer"}  # none on the main thread
     checkpoints = [g for kind, g, _ in writes if kind == "checkpoint"]
     assert checkpoints == [0, 1, 2, 3]
     for i, (kind, g, _) in enumerate(writes):
@@ -191,7 +191,7 @@ def test_batches_run_in_order_one_in_flight_and_an_error_comes_back_once_on_the_
     assert writer.saved == -1  # in flight
     threading.Timer(0.05, gate.set).start()
     writer.submit(1, batch(1, fail=True))  # waits for batch 0 first
-    assert done[0] == (0, "morphdev-writer") and writer.saved >= 0
+    assert done[0][0] == 0 and done[0][1].startswith("morphdev-writer") and writer.saved >= 0
     with pytest.raises(WriteFailed):
         writer.wait()
     with pytest.raises(WriteFailed):
