@@ -51,6 +51,7 @@ from .generation import compose
 from .report import TARGET_RATIO, mark, write_section
 
 BEGIN, END = "<!-- whole-run-benchmark -->", "<!-- /whole-run-benchmark -->"
+STORE = "whole_run.json"  # beside results.md: the measurements its table is rendered from
 TARGET_GROWTH = 0.95  # framework's growing/grown >= 0.95 x the engine's own
 
 # Name -> overrides. The paper's three robots are all measured so that the study's
@@ -221,8 +222,11 @@ def _paper_run_s(m: dict, until: int, framework: bool = True) -> float:
     grown = GENERATIONS - 1 - growing
     side = "fw" if framework else "raw"
     per_ep = {k: 1.0 / m[f"{side}_{k}_eps"] for k in ("growing", "grown")}
-    overhead = m["overhead_s"] if framework else m["raw_overhead_s"] * POPULATION / m["population"]
-    return overhead + POPULATION * (growing * per_ep["growing"] + grown * per_ep["grown"])
+    # Episodes a generation as the measured learner evaluates them: MultiNEAT with the
+    # authors' parameters rounds each species' offspring up, more than the population of 50.
+    per_generation = m["episodes"] / m["generations"]
+    overhead = m["overhead_s"] if framework else m["raw_overhead_s"] * per_generation / m["population"]
+    return overhead + per_generation * (growing * per_ep["growing"] + grown * per_ep["grown"])
 
 
 def projection(measured: list[dict]) -> dict | None:
@@ -265,7 +269,7 @@ def render(results: list[dict], command: str, smoke: bool, extra: list[str] = ()
     lines = [
         "## Whole run: the framework against the raw engine on the same episodes",
         "",
-        f"Command: `{command}`. Each configuration runs in-process through `run_experiment` (the CLI's "
+        f"Command: {command}. Each configuration runs in-process through `run_experiment` (the CLI's "
         "loop, run directory, checkpoints and recording); after every `simulate` call a shim runs "
         "`mujoco.rollout` (benchmarks/raw.py) on the same compiled model and targets on the evaluator's "
         "thread count. *Framework* = the run's wall (set-up included) minus those raw calls; *raw* = their "
@@ -296,9 +300,9 @@ def render(results: list[dict], command: str, smoke: bool, extra: list[str] = ()
     if proj:
         lines += [
             f"**The paper study** ({proj['runs']} runs: 3 robots x growth until {{{', '.join(map(str, CONDITIONS))}}} "
-            f"x {SEEDS} seeds, {GENERATIONS} generations of {POPULATION}; docs/paper.md), projected from the "
-            "`+experiment=paper` rows: per robot, the framework's seconds per episode growing and grown, and "
-            "the rest of a run once per run. The paper config runs each job on one core; *this machine* puts "
+            f"x {SEEDS} seeds, {GENERATIONS} generations of a population of {POPULATION}; docs/paper.md), projected "
+            "from the `+experiment=paper` rows: per robot, the framework's seconds per episode growing and grown "
+            "times the episodes a generation the row's learner evaluated, and the rest of a run once per run. The paper config runs each job on one core; *this machine* puts "
             f"its {proj['cores']} cores to work side by side (hydra/launcher=joblib) and assumes jobs do not "
             "slow each other (the engine's own 2-process scaling in the evaluation table says how far that holds).",
             "",
@@ -341,6 +345,20 @@ def summary_line(m: dict) -> str:
             f"{m['compared'] - m['differ']} of {m['compared']}")
 
 
+def remembered(store: Path, new: list[dict]) -> list[dict]:
+    """The measurements kept in ``store`` (JSON) with ``new`` in place of those of the same name.
+
+    Several invocations (e.g. the long paper configurations on their own) then fill one table;
+    each row keeps the command and load of the invocation that measured it.
+    """
+    import json
+
+    kept = {m["name"]: m for m in (json.loads(store.read_text()) if store.exists() else [])}
+    kept.update({m["name"]: m for m in new})
+    store.write_text(json.dumps(list(kept.values()), indent=1) + "\n")
+    return list(kept.values())
+
+
 def write(out: Path, text: str) -> None:
     """Put ``text`` between this benchmark's markers in ``out`` (the rest of the file stays)."""
     write_section(out, BEGIN, END, f"{BEGIN}\n{text.rstrip()}\n{END}")
@@ -358,11 +376,16 @@ def main(argv: list[str] | None = None) -> None:
     names = args.config or list(SMOKE_CONFIGS if args.smoke else CONFIGS)
     configs = {n: CONFIGS.get(n, shlex.split(n)) for n in names}
     extra = [*(SMOKE if args.smoke else []), *args.overrides]
-    results = run_all(configs, extra)
     command = "python -m benchmarks.whole_run" + (" --smoke" if args.smoke else "")
     command += "".join(f" --config {shlex.quote(n)}" for n in (args.config or []))
     command += "".join(f" {o}" for o in args.overrides)
-    write(args.out, render(results, command, args.smoke, extra))
+    results = run_all(configs, extra)
+    for m in results:
+        m["command"] = command
+    if not args.smoke:
+        results = remembered(args.out.with_name(STORE), results)
+    commands = list(dict.fromkeys(m.get("command", command) for m in results))
+    write(args.out, render(results, "; ".join(f"`{c}`" for c in commands), args.smoke, extra))
     print(f"wrote {args.out}", flush=True)
 
 
