@@ -1,6 +1,7 @@
 """The paper's analysis (Figs. 2-4, Mann-Whitney U tests, claims) as an analyzer plugin."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -28,7 +29,7 @@ class PaperAnalyzer(Analyzer):
         from . import figures, tables
         from .claims import CLAIM_FIELDS, Claims
         from .report import render
-        from .runs import load_study, write_runs_csv
+        from .runs import CONFIG_NOTES, load_study, write_runs_csv
 
         cfg = self.config
         sources = [Path(sweep_dir)] if isinstance(sweep_dir, (str, Path)) else [Path(s) for s in sweep_dir]
@@ -50,6 +51,9 @@ class PaperAnalyzer(Analyzer):
             log(f"analyze: reading {runs_csv}; leaving it as it is")
         else:
             write_runs_csv(runs, runs_csv, keys)
+            if study.notes:
+                (out_dir / CONFIG_NOTES).write_text(json.dumps(study.notes, indent=1) + "\n")
+                written.append(out_dir / CONFIG_NOTES)
         written.append(runs_csv)
 
         ref = cfg.reference_until
@@ -100,7 +104,7 @@ class PaperAnalyzer(Analyzer):
         written.append(tables.write_csv(claims, claim_fields, out_dir / "claims.csv"))
         pngs = [p.name for p in fig_files if p.suffix == ".png"] or [p.name for p in fig_files]
         report = render(runs=runs, stats=stats, claims=claims, notes=notes, figures=pngs,
-                        config=cfg, morphs=morphs, keys=keys, variants=labels)
+                        config=cfg, morphs=morphs, keys=keys, variants=labels, config_notes=bool(study.notes))
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
         for path in written:

@@ -63,11 +63,13 @@ def side_by_side(stats: list[dict], claims: list[dict], variants: list[str], alp
 
 
 def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: list[str],
-           figures: list[str], config, morphs: list[str], keys: list[str] = (), variants: list[str] = ()) -> str:
+           figures: list[str], config, morphs: list[str], keys: list[str] = (), variants: list[str] = (),
+           config_notes: bool = False) -> str:
     """The Markdown report (no timestamps: the same CSVs give the same bytes).
 
     With variant keys the runs, statistics and claims tables gain a variant column and a
     "Variants side by side" table comes first; without, the report is the single-study one.
+    ``config_notes``: some notes came from the runs' configs and are kept in config_notes.json.
     """
     complete = [r for r in runs if r.complete]
     many = bool(keys)
@@ -152,5 +154,7 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
     lines += ["", "## Files", "",
               f"- `runs.csv`: every run's history rows with {columns} (the study's raw data)",
               "- `stats.csv`: the table above; `end_of_development.csv`: Fig. 4's numbers; `claims.csv`: the claims",
+              *(["- `config_notes.json`: the notes drawn from the runs' configs, which runs.csv does not hold "
+                 "(read back when this report is regenerated from runs.csv)"] if config_notes else []),
               ""]
     return "\n".join(lines)

@@ -15,6 +15,7 @@ was configured with, from which ``variants.py`` tells its variant.
 from __future__ import annotations
 
 import csv
+import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -182,6 +183,10 @@ def _expected_jobs(sweep: Path) -> list[tuple[str, dict]]:
     return out
 
 
+# Beside runs.csv: the report's notes on the runs' configs, which runs.csv does not hold.
+CONFIG_NOTES = "config_notes.json"
+
+
 @dataclass
 class Study:
     """The runs of one or more sources, their variant keys and what the report should note."""
@@ -220,6 +225,11 @@ def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 
                 run.run = prefix if run.run == "." else f"{prefix}/{run.run}"
         runs += mine
     keys, notes = variants.assign(runs, by, ignore, reference)
+    # A runs.csv holds no configs: the notes drawn from them come from the file beside it.
+    for source in sources:
+        kept = source.parent / CONFIG_NOTES if source.is_file() else None
+        if kept is not None and kept.exists():
+            notes += [n for n in json.loads(kept.read_text()) if n not in notes]
     _no_twins(runs)
     return Study(runs, keys, notes)
 
