@@ -38,7 +38,7 @@ import time
 import weakref
 from collections import deque
 from dataclasses import dataclass
-from multiprocessing import get_context
+from multiprocessing import get_context, resource_tracker
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
@@ -165,6 +165,12 @@ class PoolEvaluator(Evaluator):
         process = self._ctx.Process(
             target=serve, args=(worker_end, self._spec), name=f"morphdev-pool-{i}", daemon=True
         )
+        # multiprocessing starts its resource tracker on the first spawn and then *unblocks*
+        # SIGINT in the calling thread (resource_tracker.ensure_running), so a worker spawned
+        # right after it would start with Ctrl-C deliverable while it imports; start the
+        # tracker first, outside the block.
+        if self.config.start_method != "fork":
+            resource_tracker.ensure_running()
         with _signals_deferred():
             process.start()
         worker_end.close()  # the worker holds the only other end: its death gives EOF here
