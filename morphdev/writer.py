@@ -60,13 +60,6 @@ class Writer:
         if self._error is not None:
             raise self._error
 
-    @property
-    def error(self) -> BaseException | None:
-        """The error of a failed batch (None: every batch so far completed)."""
-        if self._future is not None and self._future.done():
-            self._error = self._error or self._future.exception()
-        return self._error
-
     def close(self) -> BaseException | None:
         """Let the batch in flight complete, end the thread; return a batch's error (not raised).
 
