@@ -140,7 +140,8 @@ def neat_ini(cfg: NeatConfig, n_inputs: int, n_outputs: int) -> str:
             "enabled_default": True,
             "enabled_mutate_rate": cfg.enabled_mutate_rate,
         },
-        "DefaultSpeciesSet": {"compatibility_threshold": cfg.compatibility_threshold},
+        # neat.Config reads each part's section by its class name: speciation.SpeciesSet here.
+        "SpeciesSet": {"compatibility_threshold": cfg.compatibility_threshold},
         "DefaultStagnation": {
             "species_fitness_func": cfg.species_fitness_func,
             "max_stagnation": cfg.max_stagnation,
