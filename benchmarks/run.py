@@ -19,6 +19,7 @@ import argparse
 import os
 import platform
 import resource
+import shlex
 import sys
 import time
 from importlib.metadata import version
@@ -173,7 +174,7 @@ def main(argv: list[str] | None = None) -> None:
     ru_kids = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     results["peak"] = {"self_mb": ru_self, "children_mb": ru_kids}
     results["meta"] = {
-        "command": "python -m benchmarks" + (" --smoke" if smoke else "") + (" --default-run" if args.default_run else ""),
+        "command": " ".join(["python -m benchmarks", *map(shlex.quote, sys.argv[1:] if argv is None else argv)]),
         "mode": "smoke" if smoke else "full", "cores": len(os.sched_getaffinity(0)),
         "python": platform.python_version(), "versions": versions(args.engines),
         "load_before": before, "load_after": load(),
