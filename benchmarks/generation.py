@@ -77,6 +77,20 @@ def compose(overrides: list[str]):
         return hydra_compose(config_name="config", overrides=overrides)
 
 
+def run_with(p, plugin) -> tuple[dict, float]:
+    """Run plan ``p`` in a temporary directory with ``plugin`` registered on the run's hooks;
+    its summary and the seconds ``run_experiment`` took (set-up included)."""
+    pm = get_plugin_manager()
+    pm.register(plugin, name=f"bench-{type(plugin).__name__}")
+    try:
+        with tempfile.TemporaryDirectory(prefix="morphdev-bench-") as tmp:
+            t0 = time.perf_counter()
+            summary = run_experiment(p, Path(tmp) / "run")
+            return summary, time.perf_counter() - t0
+    finally:
+        pm.unregister(plugin)
+
+
 def breakdown(generations: int, overrides: list[str] | None = None) -> dict:
     """Run the default experiment for ``generations``; where each generation's time went.
 
@@ -88,16 +102,7 @@ def breakdown(generations: int, overrides: list[str] | None = None) -> dict:
     clock: dict = {}
     names = _register_timed(p.names["evaluator"], p.names["learner"], clock)
     p.names["evaluator"], p.names["learner"] = names
-    ends = _GenerationEnds(clock)
-    pm = get_plugin_manager()
-    pm.register(ends, name="bench-generation-ends")
-    try:
-        with tempfile.TemporaryDirectory(prefix="morphdev-bench-") as tmp:
-            t0 = time.perf_counter()
-            summary = run_experiment(p, Path(tmp) / "run")
-            total = time.perf_counter() - t0
-    finally:
-        pm.unregister(ends)
+    summary, total = run_with(p, _GenerationEnds(clock))
     loop = summary["wall_s"]
     # Generations 1.. (steady state): from one generation's end to the next one's.
     steady = slice(1, None) if generations > 1 else slice(None)

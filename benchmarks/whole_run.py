@@ -35,7 +35,6 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
-import tempfile
 import time
 from pathlib import Path
 
@@ -43,11 +42,11 @@ import numpy as np
 
 from morphdev import hookimpl
 from morphdev.cores import available_cores
-from morphdev.experiment import plan, run_experiment
-from morphdev.plugins import get_plugin_manager, get_registry
+from morphdev.experiment import plan
+from morphdev.plugins import get_registry
 
 from . import raw as rawmod
-from .generation import compose
+from .generation import compose, run_with
 from .report import TARGET_RATIO, mark, write_section
 
 BEGIN, END = "<!-- whole-run-benchmark -->", "<!-- /whole-run-benchmark -->"
@@ -168,15 +167,9 @@ def measure(overrides: list[str], name: str = "") -> dict:
     clock: dict = {}
     p.names["evaluator"] = _register_shim(p.names["evaluator"], clock)
     gens = _Generations()
-    pm = get_plugin_manager()
-    pm.register(gens, name="bench-whole-run-generations")
     try:
-        with tempfile.TemporaryDirectory(prefix="morphdev-whole-") as tmp:
-            t0 = time.perf_counter()
-            summary = run_experiment(p, Path(tmp) / "run")
-            total = time.perf_counter() - t0
+        summary, total = run_with(p, gens)
     finally:
-        pm.unregister(gens)
         if clock.get("pool") is not None:
             clock.pop("pool").close()
     raw = np.array(clock["raw"])

@@ -47,3 +47,15 @@ def cli(tmp_path):
         return run_cli(*args, cwd=tmp_path, **kw)
 
     return call
+
+
+def check_species_columns(rows: list[dict], modifier: float, floor: float, low: int, high: int) -> None:
+    """Each generation's threshold is the last one moved by ``modifier`` towards [low, high]
+    species; species only disappear as counted in species_removed."""
+    for r in rows:
+        assert isinstance(r["species"], int) and r["species"] >= 1 and r["compat_threshold"] > 0
+        assert 0 <= r["species_removed"] <= r["species"]
+    for prev, cur in zip(rows, rows[1:]):
+        step = modifier if prev["species"] > high else -modifier if prev["species"] < low else 0.0
+        assert cur["compat_threshold"] == pytest.approx(max(prev["compat_threshold"] + step, floor), abs=1e-12)
+        assert cur["species"] >= prev["species"] - prev["species_removed"]

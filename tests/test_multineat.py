@@ -14,7 +14,7 @@ import pytest
 from morphdev.config import ConfigError
 from morphdev.episode import EpisodeConfig, fitness_from, open_loop_inputs
 from morphdev.plugins import get_registry
-from tests.conftest import run_cli, shipped_option
+from tests.conftest import check_species_columns, run_cli, shipped_option
 
 INPUTS = open_loop_inputs(EpisodeConfig())
 K = np.arange(INPUTS.shape[0])
@@ -156,18 +156,6 @@ def test_history_values_follow_the_dynamic_threshold(section, direction):
     assert np.sign(thresholds[-1] - thresholds[0]) == direction
     if direction < 0:
         assert thresholds[-1] == 0.2 and all(r["species"] == 1 for r in rows)
-
-
-def check_species_columns(rows: list[dict], modifier: float, floor: float, low: int, high: int) -> None:
-    """Each generation's threshold is the last one moved by ``modifier`` towards [low, high]
-    species; species only disappear as counted in species_removed."""
-    for r in rows:
-        assert isinstance(r["species"], int) and r["species"] >= 1 and r["compat_threshold"] > 0
-        assert 0 <= r["species_removed"] <= r["species"]
-    for prev, cur in zip(rows, rows[1:]):
-        step = modifier if prev["species"] > high else -modifier if prev["species"] < low else 0.0
-        assert cur["compat_threshold"] == pytest.approx(max(prev["compat_threshold"] + step, floor), abs=1e-12)
-        assert cur["species"] >= prev["species"] - prev["species_removed"]
 
 
 @pytest.mark.slow

@@ -23,7 +23,7 @@ from morphdev_plugins.neat import NeatConfig, NeatLearner  # noqa: E402
 from morphdev_plugins.neat.network import NeatCandidates, compile_genome, usigmoid_activation  # noqa: E402
 from morphdev_plugins.neat.state import genome_from_data, genome_to_data  # noqa: E402
 from neat.graphs import creates_cycle  # noqa: E402
-from tests.conftest import shipped_option  # noqa: E402
+from tests.conftest import check_species_columns, shipped_option  # noqa: E402
 
 INPUTS = open_loop_inputs(EpisodeConfig())  # [30, 2]: 2 sin(k), 1
 
@@ -355,18 +355,6 @@ def test_tell_checks_its_input():
 
 
 # ---------------------------------------------------------------------------- history.csv columns
-def check_species_columns(rows: list[dict], modifier: float, floor: float, low: int, high: int) -> None:
-    """Each generation's threshold is the last one moved by ``modifier`` towards [low, high]
-    species; species only disappear as counted in species_removed."""
-    for r in rows:
-        assert isinstance(r["species"], int) and r["species"] >= 1 and r["compat_threshold"] > 0
-        assert 0 <= r["species_removed"] <= r["species"]
-    for prev, cur in zip(rows, rows[1:]):
-        step = modifier if prev["species"] > high else -modifier if prev["species"] < low else 0.0
-        assert cur["compat_threshold"] == pytest.approx(max(prev["compat_threshold"] + step, floor), abs=1e-12)
-        assert cur["species"] >= prev["species"] - prev["species_removed"]
-
-
 @pytest.mark.parametrize("section, direction", [
     ({"compatibility_threshold": 0.3}, +1),  # more than 7 species: the threshold rises
     # every distance 0: one species, so the threshold falls to min_compatibility_threshold 0.2
