@@ -21,7 +21,7 @@ from morphdev.episode import EpisodeConfig, open_loop_inputs  # noqa: E402
 from morphdev.plugins import get_registry  # noqa: E402
 from morphdev_plugins.neat import NeatConfig, NeatLearner  # noqa: E402
 from morphdev_plugins.neat.network import NeatCandidates, compile_genome, usigmoid_activation  # noqa: E402
-from morphdev_plugins.neat.state import genome_from_data, genome_to_data  # noqa: E402
+from morphdev_plugins.neat.state import genome_from_data, genome_from_rows, genome_to_data, genome_to_rows  # noqa: E402
 from neat.graphs import creates_cycle  # noqa: E402
 from tests.conftest import check_species_columns, shipped_option  # noqa: E402
 
@@ -321,6 +321,40 @@ def test_state_json_round_trip_continues_bit_identically():
     assert json.dumps(resumed.state()) == json.dumps(straight.state())
 
 
+def _as_format_1(state: dict, learner) -> dict:
+    """``state`` in the first state format (a dict per gene), as older checkpoints hold it."""
+    gc = learner.neat_config.genome_config
+    old = json.loads(json.dumps(state))
+    old["format"] = "morphdev.neat/1"
+    del old["gene_fields"]
+    old["population"] = [genome_to_data(genome_from_rows(d, gc)) for d in old["population"]]
+    for entry in old["species"]["species"]:
+        if "representative_genome" in entry:
+            entry["representative_genome"] = genome_to_data(genome_from_rows(entry["representative_genome"], gc))
+    return old
+
+
+def test_a_checkpoint_of_the_first_format_continues_bit_identically():
+    straight = make(seed=11)
+    outs_straight = run(straight, 6)
+    first = make(seed=11)
+    outs = run(first, 3)
+    state = first.state()
+    assert state["gene_fields"]["connections"] == ["in", "out", "innovation", "weight", "enabled"]
+    resumed = make(seed=999)
+    resumed.load_state(_as_format_1(state, first))
+    outs += run(resumed, 3)
+    for x, y in zip(outs_straight, outs):
+        assert np.array_equal(x, y)
+    assert json.dumps(resumed.state()) == json.dumps(straight.state())
+
+
+def test_gene_rows_hold_what_the_gene_dicts_hold(evolved):
+    gc = evolved.neat_config.genome_config
+    for g in evolved.population.values():
+        assert genome_to_data(genome_from_rows(genome_to_rows(g), gc)) == genome_to_data(g)
+
+
 def test_reading_the_state_does_not_change_the_run():
     # neat-python's own checkpoint (pickle) consumes a node id; state() must not.
     quiet, chatty = make(seed=5), make(seed=5)
@@ -343,6 +377,10 @@ def test_load_state_refuses_foreign_data():
     other = make(n_outputs=16).state()
     with pytest.raises(ValueError, match="outputs"):
         learner.load_state(other)
+    mine = learner.state()
+    mine["gene_fields"]["nodes"] = mine["gene_fields"]["nodes"][::-1]
+    with pytest.raises(ValueError, match="genes hold"):
+        learner.load_state(mine)
 
 
 def test_tell_checks_its_input():

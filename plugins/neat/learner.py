@@ -26,8 +26,11 @@ from morphdev.learner import Learner
 from .config import NeatConfig, neat_ini
 from .network import NeatCandidates, compile_genome, usigmoid_activation
 from .state import (
+    gene_fields,
     genome_from_data,
+    genome_from_rows,
     genome_to_data,
+    genome_to_rows,
     peek_counter,
     random_state_from_data,
     random_state_to_data,
@@ -36,7 +39,8 @@ from .state import (
     species_to_data,
 )
 
-STATE_FORMAT = "morphdev.neat/1"
+STATE_FORMAT = "morphdev.neat/2"  # /2: genes as lists (genome_to_rows); /1 (a dict per gene) still loads
+_FORMATS = {"morphdev.neat/1": genome_from_data, STATE_FORMAT: genome_from_rows}
 
 
 def build_neat_config(cfg: NeatConfig, n_inputs: int, n_outputs: int):
@@ -264,8 +268,9 @@ class NeatLearner(Learner):
             "n_inputs": self.n_inputs,
             "n_outputs": self.n_outputs,
             "generation": self.generation,
-            "population": [genome_to_data(g) for g in self.population.values()],
-            "species": species_to_data(self.species, self.population),
+            "gene_fields": self._gene_fields(),
+            "population": [genome_to_rows(g) for g in self.population.values()],
+            "species": species_to_data(self.species, self.population, genome_to_rows),
             "next_genome_key": peek_counter(self.reproduction, "genome_indexer"),
             "next_node_key": peek_counter(gc, "node_indexer"),
             "innovation": {
@@ -278,10 +283,19 @@ class NeatLearner(Learner):
             "random": random_state_to_data(self._random_state),
         }
 
+    def _gene_fields(self) -> dict:
+        """What each gene row of the state holds (genome_to_rows), for a reader and the loader."""
+        gc = self.neat_config.genome_config
+        return {"nodes": ["key", *gene_fields(gc.node_gene_type)],
+                "connections": ["in", "out", "innovation", *gene_fields(gc.connection_gene_type)]}
+
     def load_state(self, state: dict) -> None:
         """Restore :meth:`state`'s data (e.g. after ``json.loads``)."""
-        if state.get("format") != STATE_FORMAT:
+        genome_from = _FORMATS.get(state.get("format"))
+        if genome_from is None:
             raise ValueError(f"not a neat learner state (format {state.get('format')!r}, expected {STATE_FORMAT!r})")
+        if genome_from is genome_from_rows and state["gene_fields"] != self._gene_fields():
+            raise ValueError(f"state's genes hold {state['gene_fields']}, this learner's {self._gene_fields()}")
         if (state["n_inputs"], state["n_outputs"]) != (self.n_inputs, self.n_outputs):
             raise ValueError(
                 f"state is for {state['n_inputs']} inputs/{state['n_outputs']} outputs, "
@@ -289,8 +303,8 @@ class NeatLearner(Learner):
             )
         gc = self.neat_config.genome_config
         self.generation = int(state["generation"])
-        self.population = {d["key"]: genome_from_data(d, gc) for d in state["population"]}
-        species_from_data(state["species"], self.species, self.population, gc)
+        self.population = {d["key"]: genome_from(d, gc) for d in state["population"]}
+        species_from_data(state["species"], self.species, self.population, gc, genome_from)
         set_counter(self.reproduction, "genome_indexer", state["next_genome_key"])
         set_counter(gc, "node_indexer", state["next_node_key"])
         tracker = self.reproduction.innovation_tracker

@@ -12,6 +12,7 @@ over ``genome.nodes`` and ``genome.connections``, so order is part of the state.
 from __future__ import annotations
 
 import itertools
+import operator
 from typing import Any
 
 
@@ -66,8 +67,60 @@ def genome_from_data(data: dict, genome_config):
     return genome
 
 
-def species_to_data(species_set, population: dict) -> dict:
-    """The species set: species (members, representative, history) and the id counter."""
+_READERS: dict = {}
+
+
+def _values(gene) -> tuple:
+    """A gene's attribute values in its type's ``_gene_attributes`` order (one C call)."""
+    kind = type(gene)
+    read = _READERS.get(kind)
+    if read is None:
+        getter = operator.attrgetter(*gene_fields(kind))
+        read = _READERS[kind] = getter if len(kind._gene_attributes) > 1 else (lambda g: (getter(g),))
+    return read(gene)
+
+
+def gene_fields(gene_type) -> list[str]:
+    """The attribute names a row of :func:`genome_to_rows` holds after the gene's key."""
+    return [a.name for a in gene_type._gene_attributes]
+
+
+def genome_to_rows(genome) -> dict:
+    """A genome for a checkpoint: :func:`genome_to_data`'s content with each gene one list
+    (a node ``[key, *attributes]``, a connection ``[in, out, innovation, *attributes]``,
+    attributes in :func:`gene_fields` order). A checkpoint holds the whole population every
+    generation; lists cost less to build and to encode than a dict per gene."""
+    return {
+        "key": genome.key, "fitness": genome.fitness,
+        "nodes": [[k, *_values(n)] for k, n in genome.nodes.items()],
+        "connections": [[i, o, c.innovation, *_values(c)] for (i, o), c in genome.connections.items()],
+    }
+
+
+def genome_from_rows(data: dict, genome_config):
+    """Rebuild a neat-python genome (of the config's types) from :func:`genome_to_rows`."""
+    from neat.genome import DefaultGenome
+
+    genome = DefaultGenome(data["key"])
+    genome.fitness = data["fitness"]
+    node_type, conn_type = genome_config.node_gene_type, genome_config.connection_gene_type
+    node_fields, conn_fields = gene_fields(node_type), gene_fields(conn_type)
+    for key, *values in data["nodes"]:
+        node = node_type(key)
+        for name, v in zip(node_fields, values, strict=True):
+            setattr(node, name, v)
+        genome.nodes[key] = node
+    for i, o, innovation, *values in data["connections"]:
+        conn = conn_type((i, o), innovation=innovation)
+        for name, v in zip(conn_fields, values, strict=True):
+            setattr(conn, name, v)
+        genome.connections[(i, o)] = conn
+    return genome
+
+
+def species_to_data(species_set, population: dict, genome_data=genome_to_data) -> dict:
+    """The species set: species (members, representative, history) and the id counter;
+    ``genome_data`` encodes a representative that is not in the population."""
     out = []
     for sid, s in species_set.species.items():
         rep = s.representative
@@ -84,7 +137,7 @@ def species_to_data(species_set, population: dict) -> dict:
         # Normally the representative is a member of the current population; if not, keep
         # the genome itself so speciation distances stay the same.
         if rep is not None and population.get(rep.key) is not rep:
-            entry["representative_genome"] = genome_to_data(rep)
+            entry["representative_genome"] = genome_data(rep)
         out.append(entry)
     return {
         "next_key": peek_counter(species_set, "indexer"),
@@ -93,8 +146,10 @@ def species_to_data(species_set, population: dict) -> dict:
     }
 
 
-def species_from_data(data: dict, species_set, population: dict, genome_config) -> None:
-    """Restore :func:`species_to_data` into an existing ``DefaultSpeciesSet``."""
+def species_from_data(data: dict, species_set, population: dict, genome_config,
+                      genome_from=genome_from_data) -> None:
+    """Restore :func:`species_to_data` into an existing ``DefaultSpeciesSet`` (``genome_from``
+    decodes what its ``genome_data`` encoded)."""
     from neat.species import Species
 
     species_set.species = {}
@@ -106,7 +161,7 @@ def species_from_data(data: dict, species_set, population: dict, genome_config) 
         s.fitness_history = list(entry["fitness_history"])
         s.members = {gid: population[gid] for gid in entry["members"]}
         if "representative_genome" in entry:
-            s.representative = genome_from_data(entry["representative_genome"], genome_config)
+            s.representative = genome_from(entry["representative_genome"], genome_config)
         elif entry["representative"] is not None:
             s.representative = population[entry["representative"]]
         species_set.species[s.key] = s
