@@ -19,6 +19,7 @@ stops, so the files on disk are always those of whole generations.
 from __future__ import annotations
 
 import dataclasses
+import gc
 import random
 import time
 from dataclasses import dataclass
@@ -149,7 +150,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
     seed_everything(p.run.seed)  # before the parts: learners may draw while they start
     hook = get_plugin_manager().hook
     run = evaluator = None
-    ended = False
+    ended = frozen = False
     handlers: dict = {}  # the signal handlers a stop set aside while it cleans up
     try:
         parts = build_parts(p)
@@ -169,6 +170,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
         if saved is not None:  # last: nothing a plugin does while it starts moves the generators
             run.learner.load_state(saved["learner"])
             checkpoint.set_rng_state(saved["rng"])
+        frozen = _freeze_long_lived()
         run.started = time.perf_counter()
         for g in range(run.last_saved + 1, p.run.generations):
             _generation(run, g, hook)
@@ -192,6 +194,8 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
         report.end_bar()
         _write_failed(report, err, run, saved, out.path)
     finally:
+        if frozen:
+            gc.unfreeze()
         if run is not None:
             try:
                 _drain(run)  # nothing is written into the directory once the run lets go of it
@@ -207,6 +211,20 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
             # the processes it starts inherit ignored signals.
             restore_handlers(handlers)
     return summary
+
+
+def _freeze_long_lived() -> bool:
+    """Leave what exists before the first generation (modules, configs, models, the parts)
+    out of the cyclic garbage collector's passes for the run; True if this call froze it.
+
+    A generation makes and drops many small objects (a NEAT population's genes), and each of
+    the collector's full passes otherwise walks every object the process holds.
+    """
+    if gc.get_freeze_count():  # a caller froze its own objects: theirs to unfreeze
+        return False
+    gc.collect()
+    gc.freeze()
+    return True
 
 
 def _generation(run: Run, g: int, hook) -> None:

@@ -3,6 +3,7 @@ own plugins (registered for one run, gone after it), and a failed write inside t
 from __future__ import annotations
 
 import csv
+import gc
 import json
 import signal
 
@@ -183,3 +184,36 @@ def test_a_run_given_no_options_names_its_plugins_but_no_option(tmp_path):
     for data in (summary, best):
         assert (data["morph"], data["morph_plugin"], data["growth"]["option"]) == (None, "legged", None)
     assert summary["names"]["morph"] == "legged" and summary["options"]["morph"] is None
+
+
+class FreezeSeen:
+    """What the garbage collector's frozen set holds while the generations run."""
+
+    def __init__(self):
+        self.counts: list[int] = []
+
+    @hookimpl
+    def morphdev_generation_end(self, generation):
+        self.counts.append(gc.get_freeze_count())
+
+
+@pytest.mark.parametrize("caller_froze", [False, True])
+def test_the_run_keeps_long_lived_objects_out_of_the_collector_and_gives_them_back(caller_froze, tmp_path):
+    """The objects that exist before the first generation are frozen for the run and
+    unfrozen after it; a caller's own freeze is left as the caller made it."""
+    seen = FreezeSeen()
+    get_plugin_manager().register(seen)
+    try:
+        if caller_froze:
+            gc.freeze()
+        before = gc.get_freeze_count()
+        run_experiment(plan(OmegaConf.create(CFG)), tmp_path / "run", CFG)
+        after = gc.get_freeze_count()
+    finally:
+        get_plugin_manager().unregister(seen)
+        gc.unfreeze()
+    assert len(seen.counts) == 3  # (the counts fall a little as frozen objects are freed)
+    if caller_froze:
+        assert before > 0 and after > 0 and min(seen.counts) > 0  # still the caller's freeze
+    else:
+        assert before == after == 0 and min(seen.counts) > 1000  # the modules, configs and parts
