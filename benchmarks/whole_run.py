@@ -125,23 +125,29 @@ def _register_shim(evaluator: str, clock: dict) -> str:
         ev = entry.factory(config, spec=spec)
         threads = int(getattr(ev, "threads", 1))
         clock.update(chosen=getattr(ev, "chosen", evaluator), threads=threads, raw=[], episodes=[],
-                     compared=0, differ=0)
+                     sim=[], checks=[], compared=0, differ=0)
         # Kept for the run, as the backend keeps its own: the raw side pays no pool start per call.
         pool = mujoco.rollout.Rollout(nthread=0 if threads == 1 else threads)
         clock["pool"] = pool
         inner = ev.simulate
 
         def simulate(body, targets):
+            t0 = time.perf_counter()
             result = inner(body, targets)
+            after = time.perf_counter()
+            clock["sim"].append(after - t0)
             sim = ev.local_simulator()
             sim.compiled(body)  # the framework's model, posed for this body: no compile in the raw time
             t0 = time.perf_counter()
             qpos = rawmod.mujoco_rollout(sim, body, targets, threads, pool)
-            clock["raw"].append(time.perf_counter() - t0)
+            t1 = time.perf_counter()
+            clock["raw"].append(t1 - t0)
             clock["episodes"].append(len(targets))
             compared, differ = _same_episodes(sim, body, qpos, result)
             clock["compared"] += compared
             clock["differ"] += differ
+            # The benchmark's own work around the raw call (posing its model, the check): not the run's.
+            clock["checks"].append(time.perf_counter() - after - (t1 - t0))
             return result
 
         ev.simulate = simulate  # an instance attribute: evaluate() finds it
@@ -177,7 +183,9 @@ def measure(overrides: list[str], name: str = "") -> dict:
     if len(raw) != len(gens.ends):
         raise RuntimeError(f"{len(raw)} simulate calls for {len(gens.ends)} generations: not one batch each")
     wall = np.diff([gens.start, *gens.ends])
-    fw = wall - raw  # each generation's framework time: its wall minus the raw call made in it
+    # Each generation's framework time: its wall minus the raw call made in it and the check
+    # of its episodes against the raw ones.
+    fw = wall - raw - np.array(clock["checks"])
     stages = np.array(gens.stages)
     steady = np.arange(len(wall)) >= 1
     growing, grown = steady & (stages < 1.0), steady & (stages >= 1.0)
@@ -190,15 +198,17 @@ def measure(overrides: list[str], name: str = "") -> dict:
         "generations": len(wall), "episodes": int(summary["evaluations"]), "population": int(eps.max()),
         "evaluator": f"{cfg.evaluator.name} -> {clock['chosen']}", "threads": clock["threads"],
         "total_s": total, "loop_s": float(summary["wall_s"]), "raw_s": float(raw.sum()),
+        "sim_s": float(np.sum(clock["sim"])),
         "compared": clock["compared"], "differ": clock["differ"],
         "n_growing": int(growing.sum()), "n_grown": int(grown.sum()),
         "fw_growing_eps": rate(growing, fw), "fw_grown_eps": rate(grown, fw),
         "raw_growing_eps": rate(growing, raw), "raw_grown_eps": rate(grown, raw),
         "load_before": before, "load_after": load(),
     }
-    out["framework_s"] = total - out["raw_s"]
+    out["checks_s"] = float(np.sum(clock["checks"]))
+    out["framework_s"] = total - out["raw_s"] - out["checks_s"]
     out["ratio"] = out["raw_s"] / out["framework_s"]
-    out["loop_ratio"] = out["raw_s"] / (out["loop_s"] - out["raw_s"])
+    out["loop_ratio"] = out["raw_s"] / (out["loop_s"] - out["raw_s"] - out["checks_s"])
     out["fw_growth"] = out["fw_growing_eps"] / out["fw_grown_eps"]
     out["raw_growth"] = out["raw_growing_eps"] / out["raw_grown_eps"]
     out["growth_relative"] = out["fw_growth"] / out["raw_growth"]
@@ -265,7 +275,8 @@ def render(results: list[dict], command: str, smoke: bool, extra: list[str] = ()
         f"Command: {command}. Each configuration runs in-process through `run_experiment` (the CLI's "
         "loop, run directory, checkpoints and recording); after every `simulate` call a shim runs "
         "`mujoco.rollout` (benchmarks/raw.py) on the same compiled model and targets on the evaluator's "
-        "thread count. *Framework* = the run's wall (set-up included) minus those raw calls; *raw* = their "
+        "thread count. *Framework* = the run's wall (set-up included) minus those raw calls and the "
+        "benchmark's own work beside them (posing the model, the check below); *raw* = their "
         "sum; *ratio* = raw / framework, target >= 0.9. *Same episodes*: the raw final qpos gives the "
         "framework's front point bitwise in every stable episode. *Growing/grown*: eps/s on generations "
         "with stage < 1 over stage 1 (generation 0 left out); the target is the framework's relative to "
@@ -333,7 +344,8 @@ def run_all(configs: dict[str, list[str]], extra: list[str], verbose: bool = Tru
 def summary_line(m: dict) -> str:
     """One printed line per configuration."""
     return (f"whole run [{m['name']}]: {m['episodes']} episodes, framework {m['framework_s']:.2f} s, raw "
-            f"{m['raw_s']:.2f} s, ratio {m['ratio']:.2f}; growing/grown framework {m['fw_growth']:.2f}, raw "
+            f"{m['raw_s']:.2f} s, ratio {m['ratio']:.2f} (the framework's simulate calls "
+            f"{m.get('sim_s', float('nan')):.2f} s); growing/grown framework {m['fw_growth']:.2f}, raw "
             f"{m['raw_growth']:.2f}, relative {m['growth_relative']:.2f}; same episodes: "
             f"{m['compared'] - m['differ']} of {m['compared']}")
 
