@@ -538,3 +538,19 @@ def test_a_garbage_line_in_a_history_is_one_line_naming_the_file(tmp_path):
     assert out.stderr.strip().count("\n") == 0
     assert str(history) in out.stderr and f"line {GENERATIONS + 2}" in out.stderr
     assert history.read_bytes() == before and not (tmp_path / "a" / "report.md").exists()
+
+
+def test_a_setting_without_complete_runs_yet_says_so():
+    """A design still running: its hexapod reference is done, G = 20 and 100 are not."""
+    from morphdev_plugins.analysis.claims import Claims
+
+    nan = float("nan")
+    stats = [{"morph": "hexapod", "until": 0, "n": 8, "median": 1.39, "p": nan, "p_holm": nan, "a12": nan},
+             *({"morph": "hexapod", "until": u, "n": 0, "median": nan, "p": nan, "p_holm": nan, "a12": nan}
+               for u in (20, 100))]
+    claims = {r["claim"]: r for r in Claims(stats, {}, [], 0, 0.05, 10.0).rows()}
+    assert claims["hexapod: growth until G = 20 beats the reference"]["this data"] == "no complete run of this G yet"
+    assert claims["hexapod: highest median at G = 100"]["this data"] == "no complete run of this G yet"
+    assert claims["hexapod: G = 100 not significant"]["this data"] == "G=100: no complete run yet"
+    assert claims["octopod: the best is G = 100"]["this data"] == "not in this design"
+    assert {claims[c]["verdict"] for c in claims if c.startswith(("hexapod", "octopod"))} == {"no data"}

@@ -114,6 +114,9 @@ class Claims:
         row = self._row(morph, until)
         if row is None or self._row(morph, self.reference) is None:
             return {"claim": claim, "paper": paper, "this data": "not in this design", "verdict": "no data"}
+        if not row["n"] or not self._row(morph, self.reference)["n"]:  # a design still running
+            which = "this G" if not row["n"] else "the reference"
+            return {"claim": claim, "paper": paper, "this data": f"no complete run of {which} yet", "verdict": "no data"}
         found = (f"p = {_fmt(row['p'])} (Holm {_fmt(row['p_holm'])}), A12 = {_fmt(row['a12'])}, "
                  f"median {_fmt(row['median'])} vs {_fmt(self._row(morph, self.reference)['median'])}")
         verdict = directional(row["p"], row["a12"], self.alpha)
@@ -145,7 +148,8 @@ class Claims:
         claim = f"{morph}: {text}"
         growth = [u for u in self._growth(morph) if self._row(morph, u)["n"]]
         if until not in growth:
-            return {"claim": claim, "paper": f"G = {until}", "this data": "not in this design", "verdict": "no data"}
+            found = "no complete run of this G yet" if until in self._growth(morph) else "not in this design"
+            return {"claim": claim, "paper": f"G = {until}", "this data": found, "verdict": "no data"}
         best = max(growth, key=lambda u: self._row(morph, u)["median"])
         found = f"highest median at G = {best} ({_fmt(self._row(morph, best)['median'])}) among G = {growth}"
         undecided = [why for u in growth if (why := self._unfinished(morph, u))]
@@ -159,7 +163,8 @@ class Claims:
         if not settings or self._row(morph, self.reference) is None:
             return {"claim": claim, "paper": paper, "this data": "not in this design", "verdict": "no data"}
         ps = {u: self._row(morph, u)["p"] for u in settings}
-        found = "; ".join(f"G={u}: p = {_fmt(p)}" for u, p in ps.items())
+        found = "; ".join(f"G={u}: p = {_fmt(p)}" if self._row(morph, u)["n"] else f"G={u}: no complete run yet"
+                          for u, p in ps.items())
         if any(p != p for p in ps.values()):
             return {"claim": claim, "paper": paper, "this data": found, "verdict": "no data"}
         differs = [u for u, p in ps.items() if p < self.alpha and not self._unfinished(morph, u)]
