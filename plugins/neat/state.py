@@ -31,7 +31,7 @@ def set_counter(obj: Any, attr: str, value: int | None) -> None:
 
 
 def _gene_attrs(gene) -> dict:
-    return {a.name: getattr(gene, a.name) for a in gene._gene_attributes}
+    return dict(zip(gene_fields(type(gene)), _values(gene)))
 
 
 def genome_to_data(genome, enabled_only: bool = False) -> dict:
