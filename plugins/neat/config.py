@@ -91,7 +91,9 @@ def neat_ini(cfg: NeatConfig, n_inputs: int, n_outputs: int) -> str:
             "no_fitness_termination": True,
             "reset_on_extinction": cfg.reset_on_extinction,
         },
-        "DefaultGenome": {
+        # neat.Config reads each part's section by its class name: genes.Genome and
+        # speciation.SpeciesSet here.
+        "Genome": {
             "num_inputs": n_inputs,
             "num_outputs": n_outputs,
             "num_hidden": 0,
@@ -140,7 +142,6 @@ def neat_ini(cfg: NeatConfig, n_inputs: int, n_outputs: int) -> str:
             "enabled_default": True,
             "enabled_mutate_rate": cfg.enabled_mutate_rate,
         },
-        # neat.Config reads each part's section by its class name: speciation.SpeciesSet here.
         "SpeciesSet": {"compatibility_threshold": cfg.compatibility_threshold},
         "DefaultStagnation": {
             "species_fitness_func": cfg.species_fitness_func,

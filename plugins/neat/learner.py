@@ -47,13 +47,14 @@ def build_neat_config(cfg: NeatConfig, n_inputs: int, n_outputs: int):
     """A ``neat.Config`` generated from ``cfg`` (through a temporary INI file), with usigmoid."""
     import neat
 
+    from .genes import Genome
     from .speciation import SpeciesSet
 
     fd, path = tempfile.mkstemp(suffix=".ini", prefix="morphdev-neat-")
     try:
         with os.fdopen(fd, "w") as f:
             f.write(neat_ini(cfg, n_inputs, n_outputs))
-        config = neat.Config(neat.DefaultGenome, neat.DefaultReproduction,
+        config = neat.Config(Genome, neat.DefaultReproduction,
                              SpeciesSet, neat.DefaultStagnation, path)
     finally:
         os.unlink(path)

@@ -11,12 +11,13 @@ library would have found in its distance cache the other way round is taken from
 here too. Species, representatives and members come out as the library's; the tests compare
 both on evolved populations.
 
-For gene types other than neat-python's defaults, non-finite gene values, or a population
+For gene types whose distance is not neat-python's default one, non-finite gene values, or a population
 smaller than the species set, the library's own method runs.
 """
 from __future__ import annotations
 
 import math
+from operator import attrgetter
 from statistics import mean, stdev
 
 import numpy as np
@@ -37,20 +38,27 @@ class _Part:
             for k in genes:
                 self.columns.setdefault(k, len(self.columns))
         shape = (len(gene_dicts), len(self.columns))
+        sizes = [len(g) for g in gene_dicts]
+        self.size = np.array(sizes, dtype=np.int64)
+        # Every gene of every genome at once: its row, its column, its values (read in C).
+        flat = [g for genes in gene_dicts for g in genes.values()]
+        rows = np.repeat(np.arange(len(gene_dicts), dtype=np.intp), sizes)
+        columns = self.columns
+        cols = np.fromiter((columns[k] for genes in gene_dicts for k in genes), dtype=np.intp, count=len(flat))
+        self.cols = np.split(cols, np.cumsum(sizes)[:-1]) if gene_dicts else []
         self.present = np.zeros(shape, dtype=bool)
-        self.floats = [np.zeros(shape) for _ in fields]
-        self.codes = [np.zeros(shape, dtype=np.int64) for _ in codes]
-        self.cols: list[np.ndarray] = []
-        self.size = np.array([len(g) for g in gene_dicts], dtype=np.int64)
-        names: list[dict] = [{} for _ in codes]
-        for i, genes in enumerate(gene_dicts):
-            cols = np.fromiter((self.columns[k] for k in genes), dtype=np.intp, count=len(genes))
-            self.cols.append(cols)
-            self.present[i, cols] = True
-            for arr, f in zip(self.floats, fields):
-                arr[i, cols] = [getattr(g, f) for g in genes.values()]
-            for arr, c, table in zip(self.codes, codes, names):
-                arr[i, cols] = [table.setdefault(getattr(g, c), len(table)) for g in genes.values()]
+        self.present[rows, cols] = True
+        self.floats = []
+        for f in fields:
+            arr = np.zeros(shape)
+            arr[rows, cols] = np.fromiter(map(attrgetter(f), flat), dtype=float, count=len(flat))
+            self.floats.append(arr)
+        self.codes = []
+        for c in codes:  # equal values, equal codes (names or flags)
+            table: dict = {}
+            arr = np.zeros(shape, dtype=np.int64)
+            arr[rows, cols] = [table.setdefault(v, len(table)) for v in map(attrgetter(c), flat)]
+            self.codes.append(arr)
         self.finite = all(np.isfinite(a).all() for a in self.floats)
 
     def distance(self, r: int, rows: np.ndarray, weight: float, disjoint_coefficient: float) -> np.ndarray:
@@ -106,7 +114,8 @@ class SpeciesSet(DefaultSpeciesSet):
     def speciate(self, config, population, generation):
         gc = config.genome_config
         old = [(sid, self.species[sid].representative) for sid in sorted(self.species)]
-        if (gc.node_gene_type is not DefaultNodeGene or gc.connection_gene_type is not DefaultConnectionGene
+        if (gc.node_gene_type.distance is not DefaultNodeGene.distance
+                or gc.connection_gene_type.distance is not DefaultConnectionGene.distance
                 or len(old) > len(population)):
             return super().speciate(config, population, generation)
         genomes = list(population.values())

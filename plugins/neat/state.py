@@ -47,9 +47,9 @@ def genome_to_data(genome, enabled_only: bool = False) -> dict:
 
 def genome_from_data(data: dict, genome_config):
     """Rebuild a neat-python genome (of the config's types) from :func:`genome_to_data`."""
-    from neat.genome import DefaultGenome
+    from .genes import Genome
 
-    genome = DefaultGenome(data["key"])
+    genome = Genome(data["key"])
     genome.fitness = data["fitness"]
     node_type = genome_config.node_gene_type
     conn_type = genome_config.connection_gene_type
@@ -99,9 +99,9 @@ def genome_to_rows(genome) -> dict:
 
 def genome_from_rows(data: dict, genome_config):
     """Rebuild a neat-python genome (of the config's types) from :func:`genome_to_rows`."""
-    from neat.genome import DefaultGenome
+    from .genes import Genome
 
-    genome = DefaultGenome(data["key"])
+    genome = Genome(data["key"])
     genome.fitness = data["fitness"]
     node_type, conn_type = genome_config.node_gene_type, genome_config.connection_gene_type
     node_fields, conn_fields = gene_fields(node_type), gene_fields(conn_type)

@@ -1,0 +1,135 @@
+"""neat-python's default genes with their per-gene work written out: the same draws, less Python.
+
+Late in a run most of a generation's learner time is neat-python's reproduction, which
+crosses and mutates every gene of every child through generic attribute objects (a method
+call and several ``getattr`` per attribute). The genes here hold the same attributes as
+``DefaultNodeGene`` / ``DefaultConnectionGene`` and compute their distance with the
+library's own methods; only ``copy``, ``crossover`` and ``mutate`` are rewritten for the
+attribute lists neat-python 2.0.0 defines, drawing from the global ``random`` in the
+library's order with the library's float operations, so a run is bit for bit the same
+(tests/test_neat_genes.py evolves both side by side). A rarely taken branch (a value
+replaced by a fresh draw) calls the library's own attribute object.
+
+:class:`Genome` is ``DefaultGenome`` with these gene types (neat-python's hook for gene
+types is the genome's ``parse_config``).
+"""
+from __future__ import annotations
+
+from random import choice, gauss, random
+
+from neat.attributes import BoolAttribute, FloatAttribute, StringAttribute
+from neat.genes import DefaultConnectionGene, DefaultNodeGene
+from neat.genome import DefaultGenome
+
+_new = object.__new__
+
+
+def _attributes(gene_type) -> list[tuple[str, type]]:
+    return [(a.name, type(a)) for a in gene_type._gene_attributes]
+
+
+# The methods below are written for exactly these attribute lists; another neat-python
+# would need them rewritten, so say so at import instead of evolving something else.
+_NODE = [("bias", FloatAttribute), ("response", FloatAttribute), ("activation", StringAttribute),
+         ("aggregation", StringAttribute), ("time_constant", FloatAttribute)]
+_CONNECTION = [("weight", FloatAttribute), ("enabled", BoolAttribute)]
+if _attributes(DefaultNodeGene) != _NODE or _attributes(DefaultConnectionGene) != _CONNECTION:
+    raise ImportError("plugins.neat.genes is written for neat-python 2.0.0's gene attributes "
+                      f"(nodes {_NODE}, connections {_CONNECTION}); this neat-python has "
+                      f"{_attributes(DefaultNodeGene)} and {_attributes(DefaultConnectionGene)}")
+
+_BY_NAME = {a.name: a for t in (DefaultNodeGene, DefaultConnectionGene) for a in t._gene_attributes}
+
+
+def _float(name: str, value: float, config) -> float:
+    """``FloatAttribute.mutate_value`` for attribute ``name``: one draw, then perturb or replace."""
+    rate = getattr(config, name + "_mutate_rate")
+    r = random()
+    if r < rate:
+        value = value + gauss(0.0, getattr(config, name + "_mutate_power"))
+        return max(min(value, getattr(config, name + "_max_value")), getattr(config, name + "_min_value"))
+    if r < getattr(config, name + "_replace_rate") + rate:
+        return _BY_NAME[name].init_value(config)
+    return value
+
+
+def _string(name: str, value: str, config) -> str:
+    """``StringAttribute.mutate_value``: a draw only when the rate is positive."""
+    rate = getattr(config, name + "_mutate_rate")
+    if rate > 0 and random() < rate:
+        return choice(getattr(config, name + "_options"))
+    return value
+
+
+class NodeGene(DefaultNodeGene):
+    """``DefaultNodeGene`` with its copy, crossover and mutation written out."""
+
+    def copy(self):
+        g = _new(type(self))
+        g.key = self.key
+        g.bias, g.response, g.activation = self.bias, self.response, self.activation
+        g.aggregation, g.time_constant = self.aggregation, self.time_constant
+        return g
+
+    def crossover(self, other):
+        # One draw per attribute in list order; above 0.5 takes this gene's value.
+        g = _new(type(self))
+        g.key = self.key
+        g.bias = self.bias if random() > 0.5 else other.bias
+        g.response = self.response if random() > 0.5 else other.response
+        g.activation = self.activation if random() > 0.5 else other.activation
+        g.aggregation = self.aggregation if random() > 0.5 else other.aggregation
+        g.time_constant = self.time_constant if random() > 0.5 else other.time_constant
+        return g
+
+    def mutate(self, config):
+        self.bias = _float("bias", self.bias, config)
+        self.response = _float("response", self.response, config)
+        self.activation = _string("activation", self.activation, config)
+        self.aggregation = _string("aggregation", self.aggregation, config)
+        self.time_constant = _float("time_constant", self.time_constant, config)
+
+
+class ConnectionGene(DefaultConnectionGene):
+    """``DefaultConnectionGene`` with its copy, crossover and mutation written out."""
+
+    def copy(self):
+        g = _new(type(self))
+        g.key, g.innovation, g.weight, g.enabled = self.key, self.innovation, self.weight, self.enabled
+        return g
+
+    def crossover(self, other):
+        g = _new(type(self))
+        g.key, g.innovation = self.key, self.innovation
+        g.weight = self.weight if random() > 0.5 else other.weight
+        g.enabled = self.enabled if random() > 0.5 else other.enabled
+        # NEAT's rule: a link disabled in either parent is disabled in the child 3 times in 4.
+        if (not self.enabled or not other.enabled) and random() < 0.75:
+            g.enabled = False
+        return g
+
+    def mutate(self, config):
+        rate = config.weight_mutate_rate
+        r = random()
+        if r < rate:
+            w = self.weight + gauss(0.0, config.weight_mutate_power)
+            self.weight = max(min(w, config.weight_max_value), config.weight_min_value)
+        elif r < config.weight_replace_rate + rate:
+            self.weight = _BY_NAME["weight"].init_value(config)
+        # BoolAttribute.mutate_value: the rate depends on the current value.
+        if self.enabled:
+            rate = config.enabled_mutate_rate + config.enabled_rate_to_false_add
+        else:
+            rate = config.enabled_mutate_rate + config.enabled_rate_to_true_add
+        if rate > 0 and random() < rate:
+            self.enabled = random() < 0.5
+
+
+class Genome(DefaultGenome):
+    """``DefaultGenome`` whose genes are :class:`NodeGene` and :class:`ConnectionGene`."""
+
+    @classmethod
+    def parse_config(cls, param_dict):
+        config = super().parse_config(param_dict)
+        config.node_gene_type, config.connection_gene_type = NodeGene, ConnectionGene
+        return config
