@@ -203,6 +203,24 @@ def test_batched_outputs_equal_neat_recurrent_network(evolved):
         np.testing.assert_allclose(out[p], neat_outputs(evolved, genome, INPUTS), rtol=0, atol=1e-12)
 
 
+def test_survivors_nets_are_reused_and_equal_fresh_compiles():
+    """ask() reuses the compiled net of a genome carried over from the last population (an
+    elite); every net, reused or new, is the one compiling the genome's data gives."""
+    learner = make(population=20, n_outputs=4, seed=2)
+    reused = 0
+    for _ in range(8):
+        before = dict(learner._nets)
+        cands = learner.ask()
+        assert list(learner._nets) == list(learner.population)  # only this population's are kept
+        reused += sum(learner._nets[k] is before[k] for k in learner._nets if k in before)
+        gc = learner.neat_config.genome_config
+        fresh = NeatCandidates([compile_genome(genome_to_data(learner.population[k]), gc.input_keys, gc.output_keys)
+                                for k in learner.population], 2, 4)
+        np.testing.assert_array_equal(cands.outputs(INPUTS), fresh.outputs(INPUTS))
+        learner.tell(toy_fitness(cands.outputs(INPUTS)))
+    assert reused > 0
+
+
 def test_edge_cases_follow_neat(evolved):
     """Links neat-python treats specially: disabled, self-loops, output as a source, dead ends."""
     from neat.genes import DefaultConnectionGene

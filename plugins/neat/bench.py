@@ -65,7 +65,8 @@ def main(argv: list[str] | None = None) -> None:
     tell_times = []
     for g in range(max(args.generations) + 1):
         if g in args.generations:
-            t_ask, cands = _min_time(learner.ask, args.repeats)
+            # every genome compiled (the learner reuses the nets of genomes it has compiled)
+            t_ask, cands = _min_time(lambda: (learner._nets.clear(), learner.ask())[1], args.repeats)
             t_out, out = _min_time(lambda: cands.outputs(inputs), args.repeats)
             t_neat, ref = _min_time(lambda: _neat_outputs(learner, inputs), max(1, args.repeats // 2))
             sizes = [genome.size() for genome in learner.population.values()]

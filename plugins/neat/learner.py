@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import random
 import tempfile
+from operator import attrgetter
 from contextlib import contextmanager
 from typing import Any, Iterator
 
@@ -24,7 +25,7 @@ import numpy as np
 from morphdev.learner import Learner
 
 from .config import NeatConfig, neat_ini
-from .network import NeatCandidates, compile_genome, usigmoid_activation
+from .network import CompiledNet, NeatCandidates, compile_genome, compile_links, usigmoid_activation
 from .state import (
     gene_fields,
     genome_from_data,
@@ -62,14 +63,15 @@ def build_neat_config(cfg: NeatConfig, n_inputs: int, n_outputs: int):
     return config
 
 
-def _net_data(genome) -> dict:
-    """Just what :func:`compile_genome` reads (cheaper than the full ``genome_to_data``)."""
-    return {
-        "nodes": [{"key": k, "bias": n.bias, "response": n.response, "activation": n.activation,
-                   "aggregation": n.aggregation} for k, n in genome.nodes.items()],
-        "connections": [{"in": i, "out": o, "weight": c.weight, "enabled": c.enabled}
-                        for (i, o), c in genome.connections.items()],
-    }
+_LINK = attrgetter("weight", "enabled")
+_NODE = attrgetter("bias", "response", "activation", "aggregation")
+
+
+def _compile(genome, input_keys, output_keys) -> CompiledNet:
+    """Just what :func:`compile_links` reads, straight from the genome's genes."""
+    conns, nodes = genome.connections, genome.nodes
+    links = [(i, o, w, e) for (i, o), (w, e) in zip(conns, map(_LINK, conns.values()))]
+    return compile_links(links, dict(zip(nodes, map(_NODE, nodes.values()))), input_keys, output_keys)
 
 
 class NeatLearner(Learner):
@@ -98,6 +100,7 @@ class NeatLearner(Learner):
         self._best: dict | None = None
         self._asked: list[int] | None = None
         self._columns: dict | None = None
+        self._nets: dict[int, CompiledNet] = {}  # genome key -> its compiled net (current population)
         # The same state as ``random.seed(seed)`` (what ``neat.Population(seed=...)`` does).
         self._random_state = random.Random(seed).getstate()
         with self._neat_random():
@@ -109,9 +112,13 @@ class NeatLearner(Learner):
         """The current population, compiled to arrays, in population order."""
         self._asked = list(self.population)
         nc = self.neat_config.genome_config
-        nets = [compile_genome(_net_data(self.population[k]), nc.input_keys, nc.output_keys)
-                for k in self._asked]
-        return NeatCandidates(nets, self.n_inputs, self.n_outputs, self.config.activations,
+        # A genome's genes never change once it is in a population (reproduction makes new
+        # children; elites are carried over as they are), so a survivor's net is reused.
+        known = self._nets
+        nets = {k: known.get(k) or _compile(self.population[k], nc.input_keys, nc.output_keys)
+                for k in self._asked}
+        self._nets = nets
+        return NeatCandidates(list(nets.values()), self.n_inputs, self.n_outputs, self.config.activations,
                               open_loop=not self.config.closed_loop)
 
     def tell(self, fitness: np.ndarray) -> None:
@@ -305,6 +312,7 @@ class NeatLearner(Learner):
         gc = self.neat_config.genome_config
         self.generation = int(state["generation"])
         self.population = {d["key"]: genome_from(d, gc) for d in state["population"]}
+        self._nets = {}
         species_from_data(state["species"], self.species, self.population, gc, genome_from)
         set_counter(self.reproduction, "genome_indexer", state["next_genome_key"])
         set_counter(gc, "node_indexer", state["next_node_key"])

@@ -74,17 +74,26 @@ def compile_genome(data: dict, input_keys: Sequence[int], output_keys: Sequence[
     ``enabled`` (default True); ``data["nodes"]``: dicts with ``key``, ``bias``,
     ``response``, ``activation``, ``aggregation``.
     """
-    conns = data["connections"]
-    required = required_for_output(input_keys, output_keys, [(c["in"], c["out"]) for c in conns])
+    links = [(c["in"], c["out"], c["weight"], c.get("enabled", True)) for c in data["connections"]]
+    nodes = {n["key"]: (n["bias"], n["response"], n.get("activation", "usigmoid"), n.get("aggregation", "sum"))
+             for n in data["nodes"]}
+    return compile_links(links, nodes, input_keys, output_keys)
+
+
+def compile_links(links: Sequence[tuple], nodes: dict, input_keys: Sequence[int],
+                  output_keys: Sequence[int]) -> CompiledNet:
+    """Compile a genome given as ``(in, out, weight, enabled)`` links and
+    ``{key: (bias, response, activation, aggregation)}`` nodes into arrays (what
+    :func:`compile_genome` does after reading its dicts; the learner reads its genomes
+    straight into these tuples)."""
+    required = required_for_output(input_keys, output_keys, [(i, o) for i, o, _, _ in links])
     node_inputs: dict[int, list[tuple[int, float]]] = {}
-    for c in conns:
-        if not c.get("enabled", True):
+    for i, o, weight, enabled in links:
+        if not enabled:
             continue
-        i, o = c["in"], c["out"]
         if o not in required and i not in required:
             continue
-        node_inputs.setdefault(o, []).append((i, float(c["weight"])))
-    nodes = {n["key"]: n for n in data["nodes"]}
+        node_inputs.setdefault(o, []).append((i, float(weight)))
     order = list(node_inputs)
     index = {k: e for e, k in enumerate(order)}
     inputs = {k: j for j, k in enumerate(input_keys)}
@@ -95,15 +104,14 @@ def compile_genome(data: dict, input_keys: Sequence[int], output_keys: Sequence[
     response = np.ones(n_e)
     codes = np.zeros(n_e, dtype=np.int64)
     for e, key in enumerate(order):
-        node = nodes[key]
-        if node.get("aggregation", "sum") != "sum":
-            raise ValueError(f"node {key}: aggregation {node['aggregation']!r} not supported (only sum)")
-        act = node.get("activation", "usigmoid")
+        b, r, act, aggregation = nodes[key]
+        if aggregation != "sum":
+            raise ValueError(f"node {key}: aggregation {aggregation!r} not supported (only sum)")
         if act not in ACTIVATION_CODES:
             raise ValueError(f"node {key}: activation {act!r} not supported; known: {', '.join(ACTIVATION_CODES)}")
         codes[e] = ACTIVATION_CODES[act]
-        bias[e] = float(node["bias"])
-        response[e] = float(node["response"])
+        bias[e] = float(b)
+        response[e] = float(r)
         for src, w in node_inputs[key]:
             if src in inputs:
                 w_in[e, inputs[src]] += w
