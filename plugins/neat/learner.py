@@ -16,8 +16,8 @@ from __future__ import annotations
 import os
 import random
 import tempfile
-from operator import attrgetter
 from contextlib import contextmanager
+from operator import attrgetter
 from typing import Any, Iterator
 
 import numpy as np

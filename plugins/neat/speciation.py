@@ -11,8 +11,8 @@ library would have found in its distance cache the other way round is taken from
 here too. Species, representatives and members come out as the library's; the tests compare
 both on evolved populations.
 
-For gene types whose distance is not neat-python's default one, non-finite gene values, or a population
-smaller than the species set, the library's own method runs.
+For gene types whose distance is not neat-python's default one, non-finite gene values, or
+a population smaller than the species set, the library's own method runs.
 """
 from __future__ import annotations
 
