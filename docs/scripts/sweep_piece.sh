@@ -4,5 +4,6 @@ run_piece() {
   local name=$1; shift
   echo "=== $name start $(date -u +%FT%TZ)"
   "$py" -m morphdev "${common[@]}" "$@" hydra.sweep.dir="$out/$name" > "$out/$name.log" 2>&1
-  echo "=== $name end $(date -u +%FT%TZ) rc=$?"
+  local rc=$?  # before the line below: its $(date) would set $? to date's own status
+  echo "=== $name end $(date -u +%FT%TZ) rc=$rc"
 }
