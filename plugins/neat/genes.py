@@ -41,23 +41,29 @@ if _attributes(DefaultNodeGene) != _NODE or _attributes(DefaultConnectionGene) !
 _BY_NAME = {a.name: a for t in (DefaultNodeGene, DefaultConnectionGene) for a in t._gene_attributes}
 
 
+# Each attribute's config keys, spelled once (the library builds them as "<attribute>_<item>").
+_KEYS = {a.name: {item: f"{a.name}_{item}" for item in a._config_items} for a in _BY_NAME.values()}
+
+
 def _float(name: str, value: float, config) -> float:
     """``FloatAttribute.mutate_value`` for attribute ``name``: one draw, then perturb or replace."""
-    rate = getattr(config, name + "_mutate_rate")
+    keys = _KEYS[name]
+    rate = getattr(config, keys["mutate_rate"])
     r = random()
     if r < rate:
-        value = value + gauss(0.0, getattr(config, name + "_mutate_power"))
-        return max(min(value, getattr(config, name + "_max_value")), getattr(config, name + "_min_value"))
-    if r < getattr(config, name + "_replace_rate") + rate:
+        value = value + gauss(0.0, getattr(config, keys["mutate_power"]))
+        return max(min(value, getattr(config, keys["max_value"])), getattr(config, keys["min_value"]))
+    if r < getattr(config, keys["replace_rate"]) + rate:
         return _BY_NAME[name].init_value(config)
     return value
 
 
 def _string(name: str, value: str, config) -> str:
     """``StringAttribute.mutate_value``: a draw only when the rate is positive."""
-    rate = getattr(config, name + "_mutate_rate")
+    keys = _KEYS[name]
+    rate = getattr(config, keys["mutate_rate"])
     if rate > 0 and random() < rate:
-        return choice(getattr(config, name + "_options"))
+        return choice(getattr(config, keys["options"]))
     return value
 
 
