@@ -41,29 +41,25 @@ if _attributes(DefaultNodeGene) != _NODE or _attributes(DefaultConnectionGene) !
 _BY_NAME = {a.name: a for t in (DefaultNodeGene, DefaultConnectionGene) for a in t._gene_attributes}
 
 
-# Each attribute's config keys, spelled once (the library builds them as "<attribute>_<item>").
-_KEYS = {a.name: {item: f"{a.name}_{item}" for item in a._config_items} for a in _BY_NAME.values()}
-
-
 def _float(name: str, value: float, config) -> float:
     """``FloatAttribute.mutate_value`` for attribute ``name``: one draw, then perturb or replace."""
-    keys = _KEYS[name]
-    rate = getattr(config, keys["mutate_rate"])
+    a = _BY_NAME[name]  # the library's attribute object names its config keys (mutate_rate_name, ...)
+    rate = getattr(config, a.mutate_rate_name)
     r = random()
     if r < rate:
-        value = value + gauss(0.0, getattr(config, keys["mutate_power"]))
-        return max(min(value, getattr(config, keys["max_value"])), getattr(config, keys["min_value"]))
-    if r < getattr(config, keys["replace_rate"]) + rate:
-        return _BY_NAME[name].init_value(config)
+        value = value + gauss(0.0, getattr(config, a.mutate_power_name))
+        return max(min(value, getattr(config, a.max_value_name)), getattr(config, a.min_value_name))
+    if r < getattr(config, a.replace_rate_name) + rate:
+        return a.init_value(config)
     return value
 
 
 def _string(name: str, value: str, config) -> str:
     """``StringAttribute.mutate_value``: a draw only when the rate is positive."""
-    keys = _KEYS[name]
-    rate = getattr(config, keys["mutate_rate"])
+    a = _BY_NAME[name]
+    rate = getattr(config, a.mutate_rate_name)
     if rate > 0 and random() < rate:
-        return choice(getattr(config, keys["options"]))
+        return choice(getattr(config, a.options_name))
     return value
 
 
