@@ -58,8 +58,12 @@ def test_batched_forward_equals_per_individual_forward(section):
     assert out.shape == (10, INPUTS.shape[0], 8)
     assert np.all((out >= 0) & (out <= 1))
     tol = 0.0 if cand.batch.dtype == torch.float64 else 1e-6
+    batch = cand.batch
     for i in range(cand.size):
-        np.testing.assert_allclose(out[i], cand.batch.forward_one(i, INPUTS), rtol=0, atol=tol)
+        np.testing.assert_allclose(out[i], batch.forward_one(i, INPUTS), rtol=0, atol=tol)
+        # whichever batch a policy is in, its outputs are the same numbers (a replay is a batch of one)
+        alone = type(batch)(batch.arch, batch.theta[i:i + 1].cpu().numpy(), dtype=section.get("dtype", "float64"))
+        assert np.array_equal(alone.forward(INPUTS)[0], out[i])
 
 
 @pytest.mark.slow

@@ -1,8 +1,9 @@
 """The torch policy of the CMA-ES learner and its batched forward over a whole population.
 
 A policy is described by plain data (its *architecture* dict) and a flat parameter vector;
-:class:`PolicyBatch` evaluates P parameter vectors in one call with ``torch.func.vmap`` over
-``torch.func.functional_call``, so a generation's control sequences are one torch call.
+:class:`PolicyBatch` evaluates P parameter vectors, each through the layers of one module
+built on the meta device (it holds no weights) with its own parameter row, so a policy's
+outputs do not depend on the batch it is evaluated in.
 """
 from __future__ import annotations
 
@@ -89,7 +90,7 @@ class PolicyBatch:
         self.arch = arch
         self.device = torch.device(device)
         self.dtype = DTYPES[dtype]
-        # the parameters come from `theta` at call time (functional_call), never from the module
+        # the parameters come from `theta` at call time (`_call`), never from the module
         self.module = empty_module(arch, self.device, self.dtype)
         self.names = [n for n, _ in self.module.named_parameters()]
         self.shapes = [tuple(p.shape) for _, p in self.module.named_parameters()]
@@ -114,13 +115,17 @@ class PolicyBatch:
 
     @torch.no_grad()
     def forward(self, inputs: np.ndarray) -> np.ndarray:
-        """Outputs of every policy for inputs [K, I]: [P, K, A] in [0, 1], one batched call."""
+        """Outputs of every policy for inputs [K, I]: [P, K, A] in [0, 1].
+
+        The module's layers applied to each policy's own parameter row, not one ``vmap`` over
+        the batch: a batched matrix product may round differently from a single one on some
+        CPUs (BLAS kernels chosen by shape), and a policy must give the same outputs whichever
+        batch it was drawn in, or its replay (a batch of one) would not be the episode it was
+        scored on. For MLPs this small the loop is also faster than ``vmap``.
+        """
         x = features(self.arch, torch.as_tensor(np.asarray(inputs), dtype=self.dtype, device=self.device))
-
-        def one(params: dict[str, torch.Tensor]) -> torch.Tensor:
-            return torch.func.functional_call(self.module, params, (x,))
-
-        out = torch.func.vmap(one)(self._unflatten(self.theta))
+        rows = self._unflatten(self.theta)
+        out = torch.stack([self._call({k: v[i] for k, v in rows.items()}, x) for i in range(self.size)])
         return out.to("cpu", torch.float64).numpy()
 
     @torch.no_grad()
@@ -132,8 +137,18 @@ class PolicyBatch:
         """
         x = features(self.arch, torch.as_tensor(np.asarray(inputs), dtype=self.dtype, device=self.device))
         params = {k: v[0] for k, v in self._unflatten(self.theta[index:index + 1]).items()}
-        out = torch.func.functional_call(self.module, params, (x,))
-        return out.to("cpu", torch.float64).numpy()
+        return self._call(params, x).to("cpu", torch.float64).numpy()
+
+    def _call(self, params: dict[str, torch.Tensor], x: torch.Tensor) -> torch.Tensor:
+        """The module's forward with ``params`` ({"0.weight": ..., ...}) in place of its own:
+        what ``torch.func.functional_call`` does, without its per-call cost of swapping the
+        module's parameters in and out (the same ``F.linear`` calls, so the same numbers)."""
+        for index, layer in enumerate(self.module):
+            if isinstance(layer, nn.Linear):
+                x = nn.functional.linear(x, params[f"{index}.weight"], params[f"{index}.bias"])
+            else:
+                x = layer(x)  # an activation: no parameters
+        return x
 
     @torch.no_grad()
     def forward_one(self, index: int, inputs: np.ndarray) -> np.ndarray:
