@@ -1,5 +1,5 @@
 """Analysis: the :class:`Analyzer` interface, and its command
-``python -m morphdev.analyze <sweep dir | runs.csv> ... [--out DIR] [--by KEYS] [--analyzer NAME] [--set K=V]``.
+``python -m morphdev.analyze <sweep dir | runs.csv> ... [--out DIR] [--by KEYS] [--fill K=V] [--analyzer NAME] [--set K=V]``.
 
 The command is a thin entry: the analysis itself is an ``analyzer`` plugin from the registry
 (the built-in ``paper`` lives in ``plugins/analysis``; a third party can register its own). This module
@@ -43,6 +43,7 @@ examples:
   python -m morphdev.analyze multirun/2025-01-01/12-00-00
   python -m morphdev.analyze sweepA sweepB sweepC --out docs/results/fidelity
   python -m morphdev.analyze sweepA --by learner,sim.servo
+  python -m morphdev.analyze docs/results/mujoco_quadruped/runs.csv sweepB --by sim --fill sim=mujoco --out DIR
   python -m morphdev.analyze docs/results/quadruped_150/runs.csv --out docs/results/quadruped_150"""
 
 
@@ -58,6 +59,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--by", action="append", default=[], metavar="KEY[,KEY]",
                         help="variant keys to compare even where they do not differ, e.g. --by learner,sim.servo "
                              "(repeatable; the paper analyzer's setting `by`)")
+    parser.add_argument("--fill", action="append", default=[], metavar="KEY=VALUE",
+                        help="the value of KEY for runs whose source does not record it, e.g. --fill sim=mujoco for a "
+                             "runs.csv of one engine analyzed beside other engines' sweeps (repeatable; the paper "
+                             "analyzer's setting `fill`)")
     parser.add_argument("--analyzer", default="paper", help="registered analyzer name (default: paper)")
     parser.add_argument("--set", dest="settings", action="append", default=[], metavar="KEY=VALUE",
                         help="an analyzer setting, e.g. --set alpha=0.01 (repeatable)")
@@ -81,6 +86,11 @@ def main(argv: list[str] | None = None) -> list[Path]:
     by = [k.strip() for item in args.by for k in item.split(",") if k.strip()]
     if by:
         section["by"] = list(dict.fromkeys([*section.get("by", []), *by]))
+    for item in args.fill:
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip() or not value.strip():
+            fail(f"--fill {item}: give KEY=VALUE, e.g. --fill sim=mujoco")
+        section.setdefault("fill", {})[key.strip()] = value.strip()
     for source in args.sources:
         if not source.exists():
             fail(f"{source}: no such file or directory")

@@ -418,6 +418,41 @@ def test_an_old_runs_csv_without_variant_columns_loads(analyzed, tmp_path):
     assert len(runs) == 36 and all(r.variant == {} and r.setup.fixed_keys() == [] for r in runs)
 
 
+@pytest.mark.slow
+def test_fill_names_the_engine_of_a_runs_csv_that_records_none(analyzed, tmp_path):
+    """A one-engine runs.csv (no sim column) beside a pybullet sweep, compared by sim: --fill labels it."""
+    mujoco = tmp_path / "mujoco" / "runs.csv"
+    mujoco.parent.mkdir()
+    shutil.copy(analyzed[0] / "runs.csv", mujoco)
+    for until in (0, 2):
+        for seed in SEEDS:
+            write_job(tmp_path / "pybullet" / f"{until}-{seed}", "quadruped", until, seed, GENERATIONS,
+                      config={"sim.name": "pybullet"}, choices={"sim": "pybullet"}, overrides=["sim=pybullet"],
+                      shift=-0.2)
+    out = tmp_path / "both"
+    done = analyze_cli(mujoco, tmp_path / "pybullet", "--by", "sim", "--fill", "sim=mujoco", "--out", out,
+                       "--set", "formats=[png]", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    rows = read_csv(out / "stats.csv")
+    assert {r["variant"] for r in rows} == {"sim=mujoco", "sim=pybullet"}
+    alone = read_csv(analyzed[0] / "stats.csv")
+    mine = [{k: v for k, v in r.items() if k != "variant"} for r in rows if r["variant"] == "sim=mujoco"]
+    assert mine == alone  # the filled runs are the runs.csv's study, unchanged
+    quad = {r["setting"]: r for r in rows if r["variant"] == "sim=pybullet"}
+    assert quad["reference"]["n"] == "6" and float(quad["G=2"]["a12"]) == 1.0
+    written = read_csv(out / "runs.csv")
+    assert {r["sim"] for r in written if r["run"].startswith("mujoco/")} == {"mujoco"}
+    assert {r["sim"] for r in written if r["run"].startswith("pybullet/")} == {"pybullet"}
+    assert "36 of the 48 runs record no sim: sim=mujoco was given them (--fill)" in (out / "report.md").read_text()
+    # without --fill the runs.csv's runs are "sim=-", a variant without a name, not another engine
+    unfilled = analyze([mujoco, tmp_path / "pybullet"], tmp_path / "unfilled", by=["sim"], formats=["png"])
+    assert unfilled and {r["variant"] for r in read_csv(tmp_path / "unfilled" / "stats.csv")} == {"sim=-", "sim=pybullet"}
+    for args, message in [(("--fill", "sim"), "--fill sim: give KEY=VALUE"),
+                          (("--fill", "seed=3"), "fill: seed=3 is not a variant key")]:
+        bad = analyze_cli(mujoco, tmp_path / "pybullet", *args, "--out", tmp_path / "x", cwd=tmp_path)
+        assert bad.returncode == 2 and message in bad.stderr, bad.stderr
+
+
 # --- what the design can decide, and the figures' marks ------------------------------------
 
 

@@ -34,7 +34,7 @@ class PaperAnalyzer(Analyzer):
         cfg = self.config
         sources = [Path(sweep_dir)] if isinstance(sweep_dir, (str, Path)) else [Path(s) for s in sweep_dir]
         out_dir = Path(out_dir)
-        study = load_study(sources, cfg.by, cfg.ignore, cfg.reference_until)
+        study = load_study(sources, cfg.by, cfg.ignore, cfg.reference_until, cfg.fill)
         runs, keys = study.runs, study.keys
         where = ", ".join(map(str, sources))
         complete = [r for r in runs if r.complete]

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 from morphdev.config import ConfigError, bounded
 
-from .variants import DEFAULT_IGNORE
+from .variants import DEFAULT_IGNORE, NONE, excluded
 
 
 @dataclass
@@ -21,6 +21,9 @@ class PaperAnalyzerConfig:
     formats: list = bounded(["png", "svg"], help="figure formats (matplotlib savefig extensions)")
     by: list = bounded([], help="variant keys compared even where their values do not differ, e.g. [learner, sim.servo]"
                                " (python -m morphdev.analyze --by learner,sim.servo)")
+    fill: dict = bounded({}, help="values of keys for the runs whose source does not record them (a runs.csv written "
+                                 "without that column), e.g. {sim: mujoco}; those keys are variant keys "
+                                 "(python -m morphdev.analyze --fill sim=mujoco)")
     ignore: list = bounded(list(DEFAULT_IGNORE),
                            help="keys (with their sub-keys) never taken as variant keys: they do not change a result")
     dpi: int = bounded(120, ge=50, le=600, help="PNG resolution")
@@ -29,6 +32,9 @@ class PaperAnalyzerConfig:
         for key in [*self.by, *self.ignore]:
             if not isinstance(key, str) or not key.strip():
                 raise ConfigError(f"{prefix}.by/ignore: {key!r} is not a config key")
+        for key, value in self.fill.items():
+            if not isinstance(key, str) or not key.strip() or excluded(key, ()) or value is None or str(value) == NONE:
+                raise ConfigError(f"{prefix}.fill: {key}={value} is not a variant key and value")
         for fmt in self.formats:
             if fmt not in ("png", "svg", "pdf"):
                 raise ConfigError(f"{prefix}.formats={list(self.formats)}: {fmt} not allowed; choose from png, svg, pdf")

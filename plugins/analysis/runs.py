@@ -196,9 +196,10 @@ class Study:
     notes: list[str]
 
 
-def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 0) -> Study:
+def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 0, fill=None) -> Study:
     """The runs of ``sources`` (a path or a list: sweep directories, folders of sweeps, runs.csv
-    files) with every run's variant set (see ``variants.py``).
+    files) with every run's variant set (see ``variants.py``); ``fill`` (key -> value) gives
+    the runs whose source does not record a key their value for it.
 
     With several sources a run's ``run`` is its directory relative to the sources' common
     folder (``<date>/<time>/<job>``), so that runs of different sweeps never share a name.
@@ -224,7 +225,7 @@ def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 
             for run in mine:
                 run.run = prefix if run.run == "." else f"{prefix}/{run.run}"
         runs += mine
-    keys, notes = variants.assign(runs, by, ignore, reference)
+    keys, notes = variants.assign(runs, by, ignore, reference, fill)
     # A runs.csv holds no configs: the notes drawn from them come from the file beside it.
     for source in sources:
         kept = source.parent / CONFIG_NOTES if source.is_file() else None
@@ -247,10 +248,10 @@ def _no_twins(runs: list[Run]) -> None:
         seen[key] = run.run
 
 
-def find_runs(sweep, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 0) -> list[Run]:
+def find_runs(sweep, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 0, fill=None) -> list[Run]:
     """Every run below ``sweep`` (a sweep directory, a run directory, a folder of sweeps, a
     runs.csv, or a list of these), each with its variant set."""
-    return load_study(sweep, by, ignore, reference).runs
+    return load_study(sweep, by, ignore, reference, fill).runs
 
 
 def find_source_runs(sweep: Path) -> list[Run]:

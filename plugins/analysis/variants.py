@@ -173,26 +173,37 @@ def _differs(runs, key: str, reference: int) -> bool:
     return len({r.setup.value(key) for r in pool}) > 1
 
 
-def assign(runs, by=(), ignore=DEFAULT_IGNORE, reference: int = 0) -> tuple[list[str], list[str]]:
+def assign(runs, by=(), ignore=DEFAULT_IGNORE, reference: int = 0, fill=None) -> tuple[list[str], list[str]]:
     """Set every run's ``variant``; return the variant keys and notes for the report.
 
-    The keys: those in ``by`` (in that order), then a ``runs.csv``'s variant columns, then the
-    candidates whose values differ between runs (alphabetically). A note names the config
-    leaves that differ between runs without being variant keys (a changed default between
-    two sweeps, say): they are pooled unless given with ``by``.
+    The keys: those in ``by`` (in that order), then those in ``fill``, then a ``runs.csv``'s
+    variant columns, then the candidates whose values differ between runs (alphabetically).
+    ``fill`` (key -> value) is the value of a run that does not have the key: a runs.csv
+    written without that column (its runs' engine, say, when it held one engine only). A note
+    names the config leaves that differ between runs without being variant keys (a changed
+    default between two sweeps, say): they are pooled unless given with ``by``.
     """
+    fill = {k: fmt(v) for k, v in (fill or {}).items()}
     with_setup = [r for r in runs if r.setup is not None]
     for key in by:
-        if all(r.setup.value(key) == NONE for r in with_setup):
+        if key not in fill and all(r.setup.value(key) == NONE for r in with_setup):
             known = sorted(k for k in {k for r in with_setup for k in r.setup.candidates() + r.setup.fixed_keys()}
                            if not excluded(k, ()))
             raise ConfigError(f"--by {key}: no run has that key (overridden or chosen here: {', '.join(known)})")
-    keys = list(dict.fromkeys([*by, *(k for r in with_setup for k in r.setup.fixed_keys())]))
+    keys = list(dict.fromkeys([*by, *fill, *(k for r in with_setup for k in r.setup.fixed_keys())]))
     candidates = dict.fromkeys(k for r in with_setup for k in r.setup.candidates())
     keys += sorted(k for k in candidates if k not in keys and not excluded(k, ignore) and _differs(runs, k, reference))
+    filled = dict.fromkeys(fill, 0)
     for run in runs:
-        run.variant = {k: run.setup.value(k) if run.setup is not None else NONE for k in keys}
-    return keys, _unexplained(with_setup, keys, ignore, reference)
+        values = {k: run.setup.value(k) if run.setup is not None else NONE for k in keys}
+        for k in fill:
+            if values[k] == NONE:
+                values[k] = fill[k]
+                filled[k] += 1
+        run.variant = values
+    notes = [f"{n} of the {len(runs)} runs record no {k}: {k}={fill[k]} was given them (--fill)"
+             for k, n in filled.items() if n]
+    return keys, notes + _unexplained(with_setup, keys, ignore, reference)
 
 
 def _unexplained(runs, keys: list[str], ignore, reference: int) -> list[str]:
