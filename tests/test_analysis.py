@@ -453,6 +453,31 @@ def test_fill_names_the_engine_of_a_runs_csv_that_records_none(analyzed, tmp_pat
         assert bad.returncode == 2 and message in bad.stderr, bad.stderr
 
 
+@pytest.mark.slow
+def test_runs_a_sweep_left_are_finished_by_another_and_count_once(sweep, analyzed, tmp_path):
+    """The fixture sweep's missing job 5 and incomplete job 9, run again in a second sweep."""
+    rest = tmp_path / "rest"
+    write_job(rest / "0", "quadruped", 0, 5, GENERATIONS)
+    write_job(rest / "1", "quadruped", 2, 3, GENERATIONS)
+    out = tmp_path / "both"
+    analyze([sweep, rest], out, formats=["png"])
+    rows = read_csv(out / "stats.csv")
+    assert {(r["n"], r["excluded"]) for r in rows} == {("6", "0")}
+    report = (out / "report.md").read_text()
+    assert "None: every run of the design finished." in report
+    assert "2 runs not finished in their sweep are complete in another source" in report
+    runs = read_csv(out / "runs.csv")
+    assert len({r["run"] for r in runs}) == 36 and {r["status"] for r in runs} == {"complete"}
+    # the same runs alone still list what the first sweep left out
+    assert "| 5 | quadruped | 0 | 5 | missing |" in (analyzed[0] / "report.md").read_text()
+    again = tmp_path / "again"
+    again.mkdir()
+    shutil.copy(out / "runs.csv", again / "runs.csv")
+    shutil.copy(out / "config_notes.json", again / "config_notes.json")
+    analyze(again / "runs.csv", again, formats=["png"])
+    assert (again / "report.md").read_text() == report
+
+
 # --- what the design can decide, and the figures' marks ------------------------------------
 
 

@@ -232,7 +232,21 @@ def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 
         if kept is not None and kept.exists():
             notes += [n for n in json.loads(kept.read_text()) if n not in notes]
     _no_twins(runs)
-    return Study(runs, keys, notes)
+    runs, finished_elsewhere = _finished_elsewhere(runs)
+    return Study(runs, keys, notes + finished_elsewhere)
+
+
+def _finished_elsewhere(runs: list[Run]) -> tuple[list[Run], list[str]]:
+    """Drop the unfinished runs that another source holds complete (a design split over two
+    sweeps, the second finishing what the first left): each counts once, as the complete run."""
+    done = {(r.morph, r.variant_label, r.until, r.seed) for r in runs if r.complete}
+    gone = [r for r in runs if not r.complete and (r.morph, r.variant_label, r.until, r.seed) in done]
+    if not gone:
+        return runs, []
+    names = ", ".join(r.run for r in gone)
+    return [r for r in runs if r not in gone], [
+        f"{len(gone)} runs not finished in their sweep are complete in another source and count once, as the "
+        f"complete run: {names}"]
 
 
 def _no_twins(runs: list[Run]) -> None:
