@@ -239,12 +239,18 @@ def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 
 def _finished_elsewhere(runs: list[Run]) -> tuple[list[Run], list[str]]:
     """Drop the unfinished runs that another source holds complete (a design split over two
     sweeps, the second finishing what the first left): each counts once, as the complete run."""
-    done = {(r.morph, r.variant_label, r.until, r.seed) for r in runs if r.complete}
-    gone = [r for r in runs if not r.complete and (r.morph, r.variant_label, r.until, r.seed) in done]
+    def cell(r: Run) -> tuple:
+        return r.morph, r.variant_label, r.until, r.seed
+
+    done = {cell(r) for r in runs if r.complete}
+    kept: list[Run] = []
+    gone: list[Run] = []
+    for r in runs:
+        (gone if not r.complete and cell(r) in done else kept).append(r)
     if not gone:
         return runs, []
     names = ", ".join(r.run for r in gone)
-    return [r for r in runs if r not in gone], [
+    return kept, [
         f"{len(gone)} runs not finished in their sweep are complete in another source and count once, as the "
         f"complete run: {names}"]
 
