@@ -36,6 +36,9 @@ for which in "$@"; do
     q80) run_piece mujoco_quadruped_g80 morph=quadruped growth.until=80 'seed=range(10)' ;;
     hex) run_piece mujoco_hexapod morph=hexapod growth.until=0,20,100 'seed=range(10)' ;;
     oct) run_piece mujoco_octopod morph=octopod growth.until=0,100 'seed=range(10)' ;;
+    # oct in two halves for machines that are not kept (joined as darta and dartb):
+    octa) run_piece mujoco_octopod morph=octopod growth.until=0,100 'seed=range(5)' ;;
+    octb) run_piece mujoco_octopod_rest morph=octopod growth.until=0,100 'seed=range(5,10)' ;;
     pyb) run_piece pybullet_quadruped sim=pybullet morph=quadruped growth.until=0,60 'seed=range(5)' ;;
     # what a sitting of pyb on a machine that was not kept left unfinished (its seeds 3-4 of
     # G = 60); analyzed with pyb's committed runs.csv, copied back into the sweeps dir so that
@@ -45,11 +48,19 @@ for which in "$@"; do
     #       --by sim --out docs/results/pybullet_quadruped
     pybr) run_piece pybullet_quadruped_rest sim=pybullet morph=quadruped growth.until=60 'seed=range(3,5)' ;;
     dart) run_piece dart_quadruped sim=dart morph=quadruped growth.until=0,60 'seed=range(5)' ;;
+    # dart in two pieces that each fit a sitting on a machine that is not kept: seeds 0-2 into
+    # dart's own folder, seeds 3-4 into a second one, joined as pybr joins pyb:
+    #   python -m morphdev.analyze <sweeps>/dart_quadruped/runs.csv <sweeps>/dart_quadruped_rest \
+    #       --by sim --out docs/results/dart_quadruped
+    darta) run_piece dart_quadruped sim=dart morph=quadruped growth.until=0,60 'seed=range(3)' ;;
+    dartb) run_piece dart_quadruped_rest sim=dart morph=quadruped growth.until=0,60 'seed=range(3,5)' ;;
     # the quadruped's other settings (its claim "other G worse or not significant"), and G = 80
     # on the other engines (the paper's second quadruped effect, per engine)
     qrest) run_piece mujoco_quadruped_rest morph=quadruped growth.until=20,40,100,120 'seed=range(10)' ;;
+    qresta) run_piece mujoco_quadruped_rest morph=quadruped growth.until=20,40,100,120 'seed=range(5)' ;;
+    qrestb) run_piece mujoco_quadruped_rest2 morph=quadruped growth.until=20,40,100,120 'seed=range(5,10)' ;;
     pyb80) run_piece pybullet_quadruped_g80 sim=pybullet morph=quadruped growth.until=80 'seed=range(5)' ;;
     dart80) run_piece dart_quadruped_g80 sim=dart morph=quadruped growth.until=80 'seed=range(5)' ;;
-    *) echo "unknown piece $which (q80, hex, oct, pyb, pybr, dart, qrest, pyb80 or dart80)" >&2; exit 2 ;;
+    *) echo "unknown piece $which (q80, hex, oct, octa, octb, pyb, pybr, dart, darta, dartb, qrest, qresta, qrestb, pyb80 or dart80)" >&2; exit 2 ;;
   esac
 done
