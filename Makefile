@@ -9,6 +9,9 @@ PY := $(VENV)/bin/python
 # torch is pinned and installed first: an unpinned torch could pull a multi-GB CUDA build.
 TORCH := torch==2.13.0
 ARGS ?=
+# make test spreads the test files over one pytest-xdist worker per core (a file's tests stay
+# on one worker, so its module fixtures are built once); TEST_JOBS=0 runs them in this process.
+TEST_JOBS ?= $(shell nproc 2>/dev/null || echo 1)
 
 .PHONY: run test test-fast cluster-test docs bench clean
 
@@ -28,7 +31,7 @@ run: $(VENV)/.installed
 	$(PY) -m morphdev $(ARGS)
 
 test: $(VENV)/.installed
-	$(PY) -m pytest -q $(ARGS)
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadfile --durations=15 $(ARGS)
 
 # The development subset: every test not marked slow (no subprocess, no real run), under a minute.
 test-fast: $(VENV)/.installed
