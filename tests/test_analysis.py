@@ -478,6 +478,36 @@ def test_runs_a_sweep_left_are_finished_by_another_and_count_once(sweep, analyze
     assert (again / "report.md").read_text() == report
 
 
+def test_a_runs_csv_beside_the_sweep_that_finishes_its_design_pools_on_the_keys_it_does_not_record(tmp_path):
+    """A committed runs.csv keeps only the keys that told its runs apart; the sweep run later
+    for its missing seeds records every choice. The choices the runs.csv does not keep split
+    nothing (the design is one), a note says so, and a key both record still splits."""
+    first, rest = tmp_path / "first", tmp_path / "rest"
+    for num, (until, seed) in enumerate([(0, 0), (0, 1), (0, 2), (2, 0)]):
+        write_job(first / str(num), "quadruped", until, seed, GENERATIONS, choices={"learner": "multineat"})
+    analyze(first, first / "analysis", formats=["png"])
+    assert "learner" not in read_csv(first / "analysis" / "runs.csv")[0]
+    for num, seed in enumerate([1, 2]):
+        write_job(rest / str(num), "quadruped", 2, seed, GENERATIONS, choices={"learner": "multineat"})
+    out = tmp_path / "both"
+    analyze([first / "analysis" / "runs.csv", rest], out, formats=["png"])
+    rows = read_csv(out / "stats.csv")
+    assert [(r["setting"], r["n"]) for r in rows] == [("reference", "3"), ("G=2", "3")]
+    assert "variant" not in rows[0]
+    notes = (out / "report.md").read_text()
+    assert "4 of the 6 runs come from a runs.csv that does not record learner (one value for all its runs): " \
+        "they are pooled with the runs that do (learner=multineat)" in notes
+    # where the runs that record the key differ, it splits them, and the runs.csv's runs have no value
+    neat = tmp_path / "neat"
+    for num, until in enumerate([0, 2]):
+        write_job(neat / str(num), "quadruped", until, 0, GENERATIONS, choices={"learner": "neat"})
+    analyze([first / "analysis" / "runs.csv", rest, neat], tmp_path / "three", formats=["png"])
+    cells = {(r["variant"], r["setting"]): r["n"] for r in read_csv(tmp_path / "three" / "stats.csv")}
+    assert cells == {("learner=-", "reference"): "3", ("learner=-", "G=2"): "1",
+                     ("learner=multineat", "G=2"): "2",
+                     ("learner=neat", "reference"): "1", ("learner=neat", "G=2"): "1"}
+
+
 # --- what the design can decide, and the figures' marks ------------------------------------
 
 

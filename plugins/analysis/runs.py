@@ -226,11 +226,13 @@ def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 
                 run.run = prefix if run.run == "." else f"{prefix}/{run.run}"
         runs += mine
     keys, notes = variants.assign(runs, by, ignore, reference, fill)
-    # A runs.csv holds no configs: the notes drawn from them come from the file beside it.
-    for source in sources:
+    # A runs.csv holds no configs: the notes drawn from them come from the file beside it,
+    # named after it when other sources share the report (its counts are its own study's).
+    for source, folder in zip(sources, folders):
         kept = source.parent / CONFIG_NOTES if source.is_file() else None
         if kept is not None and kept.exists():
-            notes += [n for n in json.loads(kept.read_text()) if n not in notes]
+            where = f"{(folder / source.name).relative_to(common).as_posix()}: " if common is not None else ""
+            notes += [where + n for n in json.loads(kept.read_text()) if where + n not in notes]
     _no_twins(runs)
     runs, finished_elsewhere = _finished_elsewhere(runs)
     return Study(runs, keys, notes + finished_elsewhere)

@@ -114,6 +114,10 @@ class RunSetup:
         """Keys that become variant keys where their values differ between runs."""
         return list(dict.fromkeys([*self.overrides, *self.choices, "generations"]))
 
+    def knows(self, key: str) -> bool:
+        """Whether this setup tells the run's value for ``key``: a run directory always does."""
+        return True
+
     def value(self, key: str) -> str:
         """This run's value for ``key`` as text; :data:`NONE` if it has none."""
         if self.pending and key in self.overrides:
@@ -146,6 +150,11 @@ class TableSetup:
         """``generations`` (from ``generations_expected``): studies of other lengths never pool."""
         return ["generations"]
 
+    def knows(self, key: str) -> bool:
+        """Only its columns and ``generations``: a key a runs.csv left out was the same for all
+        the runs of its study (it told none apart), with a value it does not keep."""
+        return key in self.columns or key == "generations"
+
     def value(self, key: str) -> str:
         if key in self.columns:
             return self.columns[key]
@@ -169,8 +178,25 @@ def natural(value: str) -> tuple:
 
 
 def _differs(runs, key: str, reference: int) -> bool:
-    pool = [r for r in runs if r.setup is not None and not (is_growth(key) and r.until == reference)]
+    # a run whose runs.csv does not keep the key neither splits nor joins: its value is unknown
+    pool = [r for r in runs if r.setup is not None and r.setup.knows(key)
+            and not (is_growth(key) and r.until == reference)]
     return len({r.setup.value(key) for r in pool}) > 1
+
+
+def _unrecorded(runs, keys: list[str], candidates, ignore) -> list[str]:
+    """A note on the candidate keys that some runs' runs.csv does not keep, pooled with the
+    runs that have them (a design finished by a second sweep beside its committed runs.csv)."""
+    pooled = [k for k in candidates if k not in keys and not excluded(k, ignore)
+              and any(not r.setup.knows(k) for r in runs)]
+    if not pooled:
+        return []
+    blind = sum(1 for r in runs if any(not r.setup.knows(k) for k in pooled))
+    shown = ", ".join(f"{k}={'/'.join(sorted({r.setup.value(k) for r in runs if r.setup.knows(k)}))}"
+                      for k in pooled)
+    return [f"{blind} of the {len(runs)} runs come from a runs.csv that does not record {', '.join(pooled)} "
+            f"(one value for all its runs): they are pooled with the runs that do ({shown}); "
+            "`--by KEY` keeps them apart, `--fill KEY=VALUE` names their value"]
 
 
 def assign(runs, by=(), ignore=DEFAULT_IGNORE, reference: int = 0, fill=None) -> tuple[list[str], list[str]]:
@@ -203,7 +229,8 @@ def assign(runs, by=(), ignore=DEFAULT_IGNORE, reference: int = 0, fill=None) ->
         run.variant = values
     notes = [f"{n} of the {len(runs)} runs record no {k}: {k}={fill[k]} was given them (--fill)"
              for k, n in filled.items() if n]
-    return keys, notes + _unexplained(with_setup, keys, ignore, reference)
+    return keys, notes + _unrecorded(with_setup, keys, candidates, ignore) + \
+        _unexplained(with_setup, keys, ignore, reference)
 
 
 def _unexplained(runs, keys: list[str], ignore, reference: int) -> list[str]:
