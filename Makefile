@@ -10,8 +10,10 @@ PY := $(VENV)/bin/python
 TORCH := torch==2.13.0
 ARGS ?=
 # make test spreads the test files over one pytest-xdist worker per core (a file's tests stay
-# on one worker, so its module fixtures are built once); TEST_JOBS=0 runs them in this process.
-TEST_JOBS ?= $(shell nproc 2>/dev/null || echo 1)
+# on one worker, so its module fixtures are built once), at most 8 (each worker holds the
+# engines in memory, and the tests start processes of their own); TEST_JOBS=0 runs them in
+# this process.
+TEST_JOBS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); [ "$$n" -gt 8 ] && n=8; echo $$n)
 
 .PHONY: run test test-fast cluster-test docs bench clean
 
