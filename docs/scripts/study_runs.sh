@@ -61,6 +61,13 @@ for which in "$@"; do
     qrestb) run_piece mujoco_quadruped_rest2 morph=quadruped growth.until=20,40,100,120 'seed=range(5,10)' ;;
     pyb80) run_piece pybullet_quadruped_g80 sim=pybullet morph=quadruped growth.until=80 'seed=range(5)' ;;
     dart80) run_piece dart_quadruped_g80 sim=dart morph=quadruped growth.until=80 'seed=range(5)' ;;
-    *) echo "unknown piece $which (q80, hex, oct, octa, octb, pyb, pybr, dart, darta, dartb, qrest, qresta, qrestb, pyb80 or dart80)" >&2; exit 2 ;;
+    # pyb80 and dart80 as one design in two parts that each fit a sitting: both engines in one
+    # sweep keep both cores busy to the end (5 runs of one engine leave one idle for the last),
+    # seeds 0-2 and 3-4; read as one with --by sim (as pybr joins pyb):
+    #   python -m morphdev.analyze <sweeps>/quadruped_g80 <sweeps>/quadruped_g80_rest \
+    #       --by sim --out docs/results/quadruped_g80
+    g80a) run_piece quadruped_g80 sim=pybullet,dart morph=quadruped growth.until=80 'seed=range(3)' ;;
+    g80b) run_piece quadruped_g80_rest sim=pybullet,dart morph=quadruped growth.until=80 'seed=range(3,5)' ;;
+    *) echo "unknown piece $which (q80, hex, oct, octa, octb, pyb, pybr, dart, darta, dartb, qrest, qresta, qrestb, pyb80, dart80, g80a or g80b)" >&2; exit 2 ;;
   esac
 done
