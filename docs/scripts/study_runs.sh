@@ -22,9 +22,10 @@
 #       docs/results/mujoco_quadruped_rest/runs.csv docs/results/mujoco_hexapod/runs.csv \
 #       docs/results/mujoco_octopod/runs.csv --fill sim=mujoco --out docs/results/mujoco_paper
 #   python -m morphdev.analyze docs/results/mujoco_quadruped/runs.csv \
-#       docs/results/pybullet_quadruped/runs.csv docs/results/pybullet_quadruped_g80/runs.csv \
-#       docs/results/dart_quadruped/runs.csv docs/results/dart_quadruped_g80/runs.csv \
+#       docs/results/mujoco_quadruped_rest/runs.csv docs/results/pybullet_quadruped/runs.csv \
+#       docs/results/dart_quadruped/runs.csv docs/results/quadruped_g80/runs.csv \
 #       --by sim --fill sim=mujoco --out docs/results/cross_engine_paper
+# (with pyb80 and dart80 instead of g80a and g80b: their two folders in place of quadruped_g80)
 set -u
 py=${1:?python of the checkout}; out=${2:?folder for the sweeps}; shift 2
 common=(-m +experiment=paper generations=300 hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
