@@ -293,6 +293,7 @@ def test_each_variant_has_its_own_reference_and_holm_family(two_learners, tmp_pa
     assert list(end[0])[:2] == ["morph", "variant"] and len(end) == 2 * 2 * 3
     report = (tmp_path / "report.md").read_text()
     assert "- variants (by learner), each with its own reference and Holm family:" in report
+    assert "## Variants side by side" in report
     assert "| morph | setting | learner=multineat | learner=neat |" in report
     assert "| quadruped | learner=neat | G=2 | 3 | 0 |" in report
     assert {p.name for p in files} >= {"fig2_quadruped.png", "fig3_quadruped.png", "fig4.png"}
@@ -354,7 +355,9 @@ def test_by_names_a_variant_key_and_bad_sources_are_one_line(two_sweeps, tmp_pat
     assert done.returncode == 0, done.stderr
     rows = read_csv(tmp_path / "by" / "stats.csv")
     assert {r["variant"] for r in rows} == {"learner=multineat"}
-    assert "- variants (by learner)" in (tmp_path / "by" / "report.md").read_text()
+    by_report = (tmp_path / "by" / "report.md").read_text()
+    assert "- variants (by learner)" in by_report
+    assert "Variants side by side" not in by_report  # one variant: nothing to set side by side
     twin = tmp_path / "copy"
     shutil.copytree(a, twin)
     for args, message in [((a, "--by", "nope", "--out", tmp_path / "x"), "--by nope: no run has that key"),

@@ -67,8 +67,9 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
            config_notes: bool = False) -> str:
     """The Markdown report (no timestamps: the same CSVs give the same bytes).
 
-    With variant keys the runs, statistics and claims tables gain a variant column and a
-    "Variants side by side" table comes first; without, the report is the single-study one.
+    With variant keys the runs, statistics and claims tables gain a variant column and, with
+    two variants or more, a "Variants side by side" table comes first; without keys, the
+    report is the single-study one.
     ``config_notes``: some notes came from the runs' configs and are kept in config_notes.json.
     """
     complete = [r for r in runs if r.complete]
@@ -111,7 +112,7 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
     else:
         lines.append("None: every run of the design finished.")
     lines.append("")
-    if many:
+    if len(variants) > 1:  # with one variant the table would only repeat the tables below it
         lines += side_by_side(stats, claims, variants, config.alpha)
     same = "morphology and variant" if many else "morphology"
     lines += [
