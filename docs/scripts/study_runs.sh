@@ -62,13 +62,15 @@ for which in "$@"; do
     qrestb) run_piece mujoco_quadruped_rest2 morph=quadruped growth.until=20,40,100,120 'seed=range(5,10)' ;;
     pyb80) run_piece pybullet_quadruped_g80 sim=pybullet morph=quadruped growth.until=80 'seed=range(5)' ;;
     dart80) run_piece dart_quadruped_g80 sim=dart morph=quadruped growth.until=80 'seed=range(5)' ;;
-    # pyb80 and dart80 as one design in two parts that each fit a sitting: both engines in one
-    # sweep keep both cores busy to the end (5 runs of one engine leave one idle for the last),
-    # seeds 0-2 and 3-4; read as one with --by sim (as pybr joins pyb):
-    #   python -m morphdev.analyze <sweeps>/quadruped_g80 <sweeps>/quadruped_g80_rest \
-    #       --by sim --out docs/results/quadruped_g80
+    # pyb80 and dart80 as one design in parts that each fit a sitting, read as one with --by sim
+    # (as pybr joins pyb). g80a: seeds 0-2 of both engines in one sweep (its jobs go seed by
+    # seed, so its last DART run is alone on a core at the end). g80b: seeds 3-4, DART's pair
+    # first and then pybullet's, each pair on both cores, the shorter runs last:
+    #   python -m morphdev.analyze <sweeps>/quadruped_g80 <sweeps>/quadruped_g80_rest_dart \
+    #       <sweeps>/quadruped_g80_rest_pybullet --by sim --out docs/results/quadruped_g80
     g80a) run_piece quadruped_g80 sim=pybullet,dart morph=quadruped growth.until=80 'seed=range(3)' ;;
-    g80b) run_piece quadruped_g80_rest sim=pybullet,dart morph=quadruped growth.until=80 'seed=range(3,5)' ;;
+    g80b) run_piece quadruped_g80_rest_dart sim=dart morph=quadruped growth.until=80 'seed=range(3,5)'
+          run_piece quadruped_g80_rest_pybullet sim=pybullet morph=quadruped growth.until=80 'seed=range(3,5)' ;;
     *) echo "unknown piece $which (q80, hex, oct, octa, octb, pyb, pybr, dart, darta, dartb, qrest, qresta, qrestb, pyb80, dart80, g80a or g80b)" >&2; exit 2 ;;
   esac
 done
