@@ -71,6 +71,14 @@ for which in "$@"; do
     g80a) run_piece quadruped_g80 sim=pybullet,dart morph=quadruped growth.until=80 'seed=range(3)' ;;
     g80b) run_piece quadruped_g80_rest_dart sim=dart morph=quadruped growth.until=80 'seed=range(3,5)'
           run_piece quadruped_g80_rest_pybullet sim=pybullet morph=quadruped growth.until=80 'seed=range(3,5)' ;;
-    *) echo "unknown piece $which (q80, hex, oct, octa, octb, pyb, pybr, dart, darta, dartb, qrest, qresta, qrestb, pyb80, dart80, g80a or g80b)" >&2; exit 2 ;;
+    # the quadruped's reference and G = 60 on MuJoCo up to the paper's 30 seeds (seeds 0-9 are
+    # fidelity run (a), in docs/results/mujoco_quadruped), read with its committed runs.csv:
+    #   python -m morphdev.analyze docs/results/mujoco_quadruped/runs.csv <sweeps>/mujoco_quadruped_30 \
+    #       --fill sim=mujoco --out docs/results/mujoco_quadruped_30
+    # (q30a / q30b: the same in two halves that each fit a sitting, the second in its own folder)
+    q30) run_piece mujoco_quadruped_30 morph=quadruped growth.until=0,60 'seed=range(10,30)' ;;
+    q30a) run_piece mujoco_quadruped_30 morph=quadruped growth.until=0,60 'seed=range(10,20)' ;;
+    q30b) run_piece mujoco_quadruped_30b morph=quadruped growth.until=0,60 'seed=range(20,30)' ;;
+    *) echo "unknown piece $which (q80, hex, oct, octa, octb, pyb, pybr, dart, darta, dartb, qrest, qresta, qrestb, pyb80, dart80, g80a, g80b, q30, q30a or q30b)" >&2; exit 2 ;;
   esac
 done
