@@ -181,6 +181,9 @@ def test_report_regenerates_from_runs_csv(analyzed, tmp_path):
     analyze(second / "runs.csv", second)
     for name in ["report.md", "stats.csv", "claims.csv", "end_of_development.csv", "runs.csv"]:
         assert (second / name).read_text() == (first / name).read_text(), name
+    # the figures too, byte for byte: an SVG carries no date and no random element ids
+    for name in ["fig3_quadruped.svg", "fig4.svg", "fig4.png"]:
+        assert (second / name).read_bytes() == (first / name).read_bytes(), name
 
 
 @pytest.mark.slow
@@ -509,6 +512,19 @@ def test_a_runs_csv_beside_the_sweep_that_finishes_its_design_pools_on_the_keys_
     assert cells == {("learner=-", "reference"): "3", ("learner=-", "G=2"): "1",
                      ("learner=multineat", "G=2"): "2",
                      ("learner=neat", "reference"): "1", ("learner=neat", "G=2"): "1"}
+
+
+def test_the_design_says_when_settings_were_run_with_different_seeds(analyzed, tmp_path):
+    """A study grown by pieces (more seeds for some settings) says so on its seeds line; a full
+    design (a missing job still belongs to it) keeps the plain line."""
+    full = (analyzed[0] / "report.md").read_text()
+    assert "- seeds: 6 (0..5)\n" in full
+    for num, (until, seed) in enumerate([(0, 0), (0, 1), (0, 2), (0, 3), (2, 0), (2, 1)]):
+        write_job(tmp_path / "runs" / str(num), "quadruped", until, seed, GENERATIONS)
+    analyze(tmp_path / "runs", tmp_path / "out", formats=["png"])
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "- seeds: 4 (0..3), not run in every setting: 2 to 4 seeds a setting (n in the tables below)" in report
+    assert {r["setting"]: r["n"] for r in read_csv(tmp_path / "out" / "stats.csv")} == {"reference": "4", "G=2": "2"}
 
 
 # --- what the design can decide, and the figures' marks ------------------------------------

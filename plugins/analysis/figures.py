@@ -16,11 +16,17 @@ from .runs import Run  # noqa: E402
 from .tables import morph_order, setting_label  # noqa: E402
 
 
+# Without a date and with a fixed salt for its element ids, an SVG (or PDF) drawn again from the
+# same runs is the same file, so a regenerated report changes only what its data changed.
+_NO_DATE = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}
+
+
 def _save(fig, out: Path, stem: str, formats, dpi: int) -> list[Path]:
     paths = []
     for fmt in formats:
         path = out / f"{stem}.{fmt}"
-        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        with plt.rc_context({"svg.hashsalt": "morphdev"}):
+            fig.savefig(path, dpi=dpi, bbox_inches="tight", metadata=_NO_DATE.get(fmt))
         paths.append(path)
     plt.close(fig)
     return paths

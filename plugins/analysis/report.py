@@ -29,6 +29,21 @@ def _verdict_cell(r: dict) -> str:
     return f"{_num(r['median'])} (p {_num(r['p'], 3)}{star}, A12 {_num(r['a12'], 3)})"
 
 
+def seeds_line(runs: list, seeds: list) -> str:
+    """The design's seeds; when the settings were run with different seeds (a study grown by
+    pieces), how many each has, so the line does not read as every setting's."""
+    if not seeds:
+        return "- seeds: none"
+    line = f"- seeds: {len(seeds)} ({seeds[0]}..{seeds[-1]})"
+    per = {}
+    for r in runs:
+        per.setdefault((r.morph, r.until, r.variant_label), set()).add(r.seed)
+    counts = sorted({len(v) for v in per.values()})
+    if len(counts) > 1:
+        line += f", not run in every setting: {counts[0]} to {counts[-1]} seeds a setting (n in the tables below)"
+    return line
+
+
 def power_note(stats: list[dict], alpha: float) -> list[str]:
     """A design line when some test cannot reach p < alpha whatever its runs do (too few of them)."""
     refs = {(r["morph"], r["variant"]): r["n"] for r in stats if r["setting"] == "reference"}
@@ -89,7 +104,7 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
         f"- morphologies: {', '.join(morphs)}",
         f"- growth settings (growth.until; {config.reference_until} = reference): "
         f"{', '.join(str(u) for u in sorted({r.until for r in runs}))}",
-        f"- seeds: {len(seeds)} ({seeds[0]}..{seeds[-1]})" if seeds else "- seeds: none",
+        seeds_line(runs, seeds),
         f"- generations: {', '.join(map(str, gens))}",
         f"- runs: {len(runs)} in the design, {len(complete)} complete, {len(left_out)} left out of the statistics",
         *power_note(stats, config.alpha),
