@@ -72,9 +72,11 @@ for which in "$@"; do
     g80b) run_piece quadruped_g80_rest_dart sim=dart morph=quadruped growth.until=80 'seed=range(3,5)'
           run_piece quadruped_g80_rest_pybullet sim=pybullet morph=quadruped growth.until=80 'seed=range(3,5)' ;;
     # the quadruped's reference and G = 60 on MuJoCo up to the paper's 30 seeds (seeds 0-9 are
-    # fidelity run (a), in docs/results/mujoco_quadruped), read with its committed runs.csv:
-    #   python -m morphdev.analyze docs/results/mujoco_quadruped/runs.csv <sweeps>/mujoco_quadruped_30 \
-    #       --fill sim=mujoco --out docs/results/mujoco_quadruped_30
+    # fidelity run (a), in docs/results/mujoco_quadruped), read with its committed runs.csv,
+    # copied into the sweeps dir as pybr's note says (the run names stay relative to it):
+    #   mkdir -p <sweeps>/mujoco_quadruped && cp docs/results/mujoco_quadruped/runs.csv <sweeps>/mujoco_quadruped/
+    #   python -m morphdev.analyze <sweeps>/mujoco_quadruped/runs.csv <sweeps>/mujoco_quadruped_30 \
+    #       [<sweeps>/mujoco_quadruped_30b] --fill sim=mujoco --out docs/results/mujoco_quadruped_30
     # (q30a / q30b: the same in two halves that each fit a sitting, the second in its own folder)
     q30) run_piece mujoco_quadruped_30 morph=quadruped growth.until=0,60 'seed=range(10,30)' ;;
     q30a) run_piece mujoco_quadruped_30 morph=quadruped growth.until=0,60 'seed=range(10,20)' ;;
