@@ -29,9 +29,10 @@ def _verdict_cell(r: dict) -> str:
     return f"{_num(r['median'])} (p {_num(r['p'], 3)}{star}, A12 {_num(r['a12'], 3)})"
 
 
-def seeds_line(runs: list, seeds: list) -> str:
+def seeds_line(runs: list[Run]) -> str:
     """The design's seeds; when the settings were run with different seeds (a study grown by
     pieces), how many each has, so the line does not read as every setting's."""
+    seeds = sorted({r.seed for r in runs})
     if not seeds:
         return "- seeds: none"
     line = f"- seeds: {len(seeds)} ({seeds[0]}..{seeds[-1]})"
@@ -92,7 +93,6 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
     left_out = sorted((r for r in runs if not r.complete),
                       key=lambda r: [int(p) if p.isdigit() else p for p in r.run.split("/")])
     gens = sorted({r.generations_expected for r in runs})
-    seeds = sorted({r.seed for r in runs})
     lines = [
         "# Morphological development study: analysis",
         "",
@@ -104,7 +104,7 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
         f"- morphologies: {', '.join(morphs)}",
         f"- growth settings (growth.until; {config.reference_until} = reference): "
         f"{', '.join(str(u) for u in sorted({r.until for r in runs}))}",
-        seeds_line(runs, seeds),
+        seeds_line(runs),
         f"- generations: {', '.join(map(str, gens))}",
         f"- runs: {len(runs)} in the design, {len(complete)} complete, {len(left_out)} left out of the statistics",
         *power_note(stats, config.alpha),
