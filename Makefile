@@ -1,5 +1,6 @@
 # Two commands for users: `make run` (the paper's default experiment) and `make test`.
-# Both create .venv if missing and install the project; both are idempotent.
+# Both create .venv if missing and install the project (and, as root on Debian, the ODE
+# library sim=ode needs); both are idempotent.
 # `make cluster-test` runs the tests on real cluster engines (root, Debian: it installs
 # slurm-wlm and munge, starts a SLURM queue on localhost and stops it afterwards; the tests
 # start their own Ray nodes). docs/cluster.md describes them.
@@ -15,7 +16,7 @@ ARGS ?=
 # this process.
 TEST_JOBS ?= $(shell n=$$(nproc 2>/dev/null || echo 1); [ "$$n" -gt 8 ] && n=8; echo $$n)
 
-.PHONY: run test test-fast cluster-test docs bench clean
+.PHONY: run test test-fast cluster-test docs bench clean libode
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -25,7 +26,14 @@ $(VENV)/.torch: | $(PY)
 	$(PY) -m pip install -q $(TORCH)
 	touch $@
 
-$(VENV)/.installed: pyproject.toml $(VENV)/.torch
+# sim=ode loads the system's ODE (libode, not a Python package): installed with apt-get when
+# it is missing, as root on Debian or Ubuntu; elsewhere nothing happens here and sim=ode says
+# in one line what to install (plugins/ode/install-libode.sh). Order-only: it is checked on
+# every run and never forces a reinstall of the venv.
+libode:
+	@plugins/ode/install-libode.sh
+
+$(VENV)/.installed: pyproject.toml $(VENV)/.torch | libode
 	$(PY) -m pip install -q -e '.[all,test]' $(TORCH)
 	touch $@
 

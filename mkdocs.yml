@@ -37,6 +37,7 @@ nav:
   - Getting started: getting-started.md
   - Watching gaits: watching.md
   - Concepts: concepts.md
+  - Development: development.md
   - Reliability: reliability.md
   - Configuration: configuration.md
   - Writing plugins: plugins.md

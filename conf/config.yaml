@@ -4,6 +4,7 @@ defaults:
   - sim: mujoco
   - morph: quadruped
   - growth: linear
+  - development: schedule
   - learner: neat
   - evaluator: auto
   - _self_
@@ -31,6 +32,7 @@ episode:
   fitness: head_x    # head_x: the head's final x (authors' code, 0.16 m start included); forward: +x displacement; distance: horizontal distance
   unstable_fitness: -10.0
   max_travel: 50.0
+  preroll_steps: 0   # the authors' episode: 10 (50 ms at zero targets before the first control step)
 
 hydra:
   job:

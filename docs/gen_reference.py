@@ -36,13 +36,15 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
 INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule",
+              "morphdev.development:Development",
               "morphdev.simulator:Simulator", "morphdev.learner:Learner", "morphdev.learner:Candidates",
               "morphdev.evaluator:Evaluator", "morphdev.analyze:Analyzer", "morphdev.recorder:Recorder",
               "morphdev.plugins:Registry")
 RUN = "morphdev.run:Run"
 
 # The data model's classes, in the order reference/body.md documents them.
-DATA_MODEL = ("morphdev.body:Body", "morphdev.body:Link", "morphdev.body:Joint", "morphdev.morphology:GrowthQuantity")
+DATA_MODEL = ("morphdev.body:Body", "morphdev.body:Link", "morphdev.body:Joint", "morphdev.morphology:GrowthQuantity",
+              "morphdev.development:Lifetimes", "morphdev.simulator:GrowthPlan")
 _problems: list[str] = []
 
 

@@ -111,6 +111,9 @@ def help_text(overrides: list[str]) -> str:
              "python -m morphdev <group>=<option> --help", ""]
     for title, rows in sections:
         lines.append(f"{title}:")
+        if not rows:  # an option whose plugin has no settings of its own (development=schedule)
+            lines += ["  (no keys)", ""]
+            continue
         cells = [(f"{key}={_plain(value)}", f"({allowed})" if allowed else "", text) for key, value, allowed, text in rows]
         w0 = max(len(c[0]) for c in cells)
         w1 = max(len(c[1]) for c in cells)

@@ -30,6 +30,18 @@ IGNORED_KEYS = ("progress", "resume", "generations", "record")
 def fingerprint(config: dict) -> str:
     """A hash of the config parts that decide the results."""
     data = {k: v for k, v in config.items() if k not in IGNORED_KEYS and k != "hydra"}
+    # The paper's development, named or not (a config composed before developments were a
+    # group): the same results, so the same fingerprint, and such runs still resume.
+    if data.get("development") == {"name": "schedule"}:
+        del data["development"]
+    # Likewise an episode without a preroll, named or not.
+    if isinstance(data.get("episode"), dict) and data["episode"].get("preroll_steps", 0) == 0:
+        data["episode"] = {k: v for k, v in data["episode"].items() if k != "preroll_steps"}
+    # Nor do a learner's development_* keys (how it mutates development genes) decide anything
+    # under the paper's development, which has no genes: left out there, so that runs made
+    # before the learners had those keys keep their fingerprint.
+    if "development" not in data and isinstance(data.get("learner"), dict):
+        data["learner"] = {k: v for k, v in data["learner"].items() if not str(k).startswith("development_")}
     text = json.dumps(data, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 

@@ -49,6 +49,8 @@ EPISODE_HELP = {
                "distance: horizontal distance (m)",
     "unstable_fitness": "fitness of an episode whose physics blew up (below any reachable score)",
     "max_travel": "a body farther than this from its start (m) counts as blown up",
+    "preroll_steps": "physics steps at zero targets before the first control step (the authors' episode: 10, "
+                     "one 50 ms V-REP simulation step); their displacement counts in the fitness",
 }
 
 
@@ -198,6 +200,8 @@ class RunConfig:
             raise ConfigError(
                 f"episode.control_dt={ep.control_dt}: must be a whole multiple of episode.physics_dt={ep.physics_dt}"
             )
+        if ep.preroll_steps < 0:
+            raise ConfigError(f"episode.preroll_steps={ep.preroll_steps}: must be >= 0")
         if ep.input_time not in ("step", "seconds"):
             raise ConfigError(f"episode.input_time={ep.input_time}: choose one of: step, seconds")
         if ep.fitness not in FITNESSES:

@@ -32,6 +32,10 @@ class EpisodeConfig:
     unstable_fitness: float = -10.0
     # A body farther than this from its start (m) counts as blown up.
     max_travel: float = 50.0
+    # Physics steps at zero targets (growth joints at their start) before the first control
+    # step: the authors' episode starts with one 50 ms V-REP simulation step (10 steps of
+    # 5 ms) before the controller's first output. Their displacement counts in the fitness.
+    preroll_steps: int = 0
 
     @property
     def substeps(self) -> int:
@@ -40,6 +44,7 @@ class EpisodeConfig:
 
     @property
     def physics_steps(self) -> int:
+        """Physics steps of the control steps (the preroll's not included)."""
         return self.substeps * self.control_steps
 
     @property

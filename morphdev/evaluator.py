@@ -15,7 +15,7 @@ import numpy as np
 from .body import Body
 from .episode import EpisodeConfig, fitness_from, open_loop_inputs
 from .learner import Candidates
-from .simulator import BatchResult, Simulator
+from .simulator import BatchResult, GrowthPlan, Simulator
 
 
 @dataclass
@@ -25,6 +25,10 @@ class SimulatorSpec:
     name: str
     config: dict = field(default_factory=dict)
     episode: dict = field(default_factory=dict)
+
+    def episode_config(self) -> EpisodeConfig:
+        """The episode config this spec's simulators run."""
+        return EpisodeConfig(**self.episode)
 
     def build(self) -> Simulator:
         """Build the simulator in this process from the registry (entry points)."""
@@ -53,27 +57,32 @@ class Evaluator(ABC):
         self.episode = EpisodeConfig(**spec.episode)
         self.inputs = open_loop_inputs(self.episode)
 
-    def evaluate(self, body: Body, candidates: Candidates) -> Evaluation:
-        """Fitness of every candidate on ``body``.
+    def evaluate(self, body: Body, candidates: Candidates, growth: GrowthPlan | None = None) -> Evaluation:
+        """Fitness of every candidate on ``body``; ``growth``: each candidate's own growth
+        over its lifetime (:class:`~morphdev.simulator.GrowthPlan`, one episode per candidate).
 
         Open-loop candidates: the whole population's targets are computed here, in the
         calling process, and handed to :meth:`simulate` as one array.
         """
         targets = None
+        if growth is not None and growth.size != candidates.size:
+            raise ValueError(f"a growth plan of {growth.size} episodes for {candidates.size} candidates")
         if candidates.open_loop:
             targets = body.targets_from_unit(candidates.outputs(self.inputs))
-            raw = self.simulate(body, targets)
+            raw = self.simulate(body, targets) if growth is None else self.simulate(body, targets, growth=growth)
         else:
-            raw = self.simulate_closed_loop(body, candidates)
+            raw = self.simulate_closed_loop(body, candidates, growth)
         fitness, unstable = fitness_from(
             raw.front_start, raw.front_end, raw.unstable, self.episode, body.front_x0)
         return Evaluation(fitness=fitness, unstable=unstable, raw=raw, targets=targets)
 
     @abstractmethod
-    def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
-        """Episodes for joint targets [P, control_steps, controls]."""
+    def simulate(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
+        """Episodes for joint targets [P, control_steps, controls]; ``growth`` (given only
+        when there is one) each episode's own growth plan, for the simulator's
+        ``simulate_batch(..., growth=)``."""
 
-    def simulate_closed_loop(self, body: Body, candidates: Candidates) -> BatchResult:
+    def simulate_closed_loop(self, body: Body, candidates: Candidates, growth: GrowthPlan | None = None) -> BatchResult:
         """Closed-loop episodes, one at a time in this process (the correct, slow path)."""
         sim = self.local_simulator()
         lo, hi = body.control_ranges()
@@ -85,7 +94,10 @@ class Evaluator(ABC):
                 x = np.concatenate([self.inputs[k], obs])
                 return lo + np.clip(policy(x), 0.0, 1.0) * (hi - lo)
 
-            parts.append(sim.simulate_policy(body, targets))
+            if growth is None:
+                parts.append(sim.simulate_policy(body, targets))
+            else:
+                parts.append(sim.simulate_policy(body, targets, growth=growth.part(i, i + 1)))
         return concat_results(parts)
 
     def local_simulator(self) -> Simulator:

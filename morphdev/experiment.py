@@ -1,10 +1,9 @@
-"""The generation loop of one run: grow, ask, evaluate, tell, then the generation's hooks.
+"""The generation loop of one run: ask, develop, evaluate, tell, then the generation's hooks.
 
     for each generation g:
-        stage   = growth.stage(g)
-        body    = morphology.body(stage)
         batch   = learner.ask()
-        results = evaluator.evaluate(body, batch)
+        lives   = development.lifetimes(g, batch.size, batch.genes)   # bodies over their lifetimes
+        results = evaluator.evaluate(lives.body, batch, growth=lives.growth)
         learner.tell(results.fitness)
         writer.wait()                         # generation g-1's files are on disk
         hooks.morphdev_generation_save(...)   # history.csv row; best.json, checkpoint.json queued
@@ -29,6 +28,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig, OmegaConf
 
+from .bodycheck import check_body
 from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .learner import OPEN_LOOP_INPUTS, input_size
@@ -41,6 +41,8 @@ from .run import Run
 from .rundir import RunDir, WriteFailed, locked, read_json
 
 N_INPUTS = OPEN_LOOP_INPUTS  # the open-loop inputs: sine and bias
+# A config composed before developments were a group (an older run's) means the paper's.
+DEFAULT_DEVELOPMENT = {"name": "schedule"}
 
 
 @dataclass
@@ -85,13 +87,29 @@ def plan(cfg: DictConfig) -> Plan:
     for group, kind in GROUP_KINDS.items():
         if group == "record":
             continue  # above: it may be false
-        section = _section(cfg, group)
+        section = _section(cfg, group) if group != "development" or "development" in cfg else DEFAULT_DEVELOPMENT
         name = section.get("name")
         if not name:
             raise ConfigError(f"{group}.name: missing; known {kind}s: {', '.join(registry.names(kind))}")
         names[group] = name
         configs[group] = registry.config(kind, name, section, group)
-    return Plan(run=run, names=names, configs=configs)
+    p = Plan(run=run, names=names, configs=configs)
+    check_development(p)
+    return p
+
+
+def check_development(p: Plan) -> None:
+    """Refuse, before any work, a body that cannot start right (:mod:`morphdev.bodycheck`: at
+    stages 0 and 1, between which every development's bodies lie) and a development that the
+    morphology, simulator or learner cannot carry out (``ConfigError``, one line naming the
+    keys). Builds the morphology, schedule and development, which import no engine and
+    simulate nothing."""
+    morphology = make_part(p, "morphology", "morph")
+    for stage in (0.0, 1.0):
+        check_body(morphology.body(stage), f"morphology {p.names['morph']} at stage {stage:g}")
+    development = build_development(p, morphology, make_part(p, "growth", "growth"))
+    if development.genes:
+        learner_factory(p, len(development.genes))
 
 
 def seed_everything(seed: int) -> None:
@@ -162,6 +180,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
             run.last_saved = saved["generation"]
             report.note(f"morphdev: resuming {out.path} after generation {saved['generation']}")
         note = growth_note(run.growth, p.run.generations, run.description["growth"], p.names["growth"])
+        note = note if p.names["development"] == "schedule" else ""  # the schedule narrows a lifetime
         if note:
             report.note(note)
         for plugin in (*core_outputs(), report):
@@ -228,23 +247,25 @@ def _freeze_long_lived() -> bool:
 
 
 def _generation(run: Run, g: int, hook) -> None:
-    """Grow, ask, evaluate, tell; then the generation's hooks store and report it."""
+    """Ask, develop, evaluate, tell; then the generation's hooks store and report it."""
     t0 = time.perf_counter()
-    stage = float(run.growth.stage(g))
-    body = run.morphology.body(stage)
-    result = run.evaluator.evaluate(body, run.learner.ask())
+    candidates = run.learner.ask()
+    lives = run.development.lifetimes(g, candidates.size, development_genes(run.development, candidates))
+    result = run.evaluator.evaluate(lives.body, candidates, growth=lives.growth)
     run.learner.tell(result.fitness)
     fit = result.fitness
     run.evaluations += len(fit)
     run.improved = bool(fit.max() > run.best_ever)
     if run.improved:
         run.best_ever = float(fit.max())
-    grown = float(run.morphology.growth_quantity(stage))
+    stage = lives.stage
+    grown = float(run.morphology.growth_quantity(lives.quantity_stage))
     row = history_row(g, stage, (run.quantity.name, grown), result, run.best_ever, run.evaluations,
                       time.perf_counter() - t0)
     row.update(learner_values(run.learner))
+    row.update(run.development.history_values(lives))
     run.rows.append(row)
-    run.generation, run.stage, run.body, run.result = g, stage, body, result
+    run.generation, run.stage, run.body, run.result, run.lifetimes = g, stage, lives.body, result, lives
     # One generation in flight: the previous one's files are on disk (or its failed write is
     # raised here) before this one's are queued.
     run.writer.wait()
@@ -290,10 +311,14 @@ def _description(p: Plan, options: dict, growth) -> dict:
         body["grows"] = morph_cfg.grows
     schedule = dataclasses.asdict(p.configs["growth"]) if dataclasses.is_dataclass(p.configs["growth"]) else {}
     grow = {"option": chosen["growth"], **schedule, "ends_at": int(growth.ends_at())}
-    summary = {**body, "growth": grow, "options": chosen, "names": {g: p.names[g] for g in groups}}
+    dev_cfg = p.configs["development"]
+    settings = dataclasses.asdict(dev_cfg) if dataclasses.is_dataclass(dev_cfg) else {}
+    develop = {"option": chosen["development"], **settings}
+    summary = {**body, "growth": grow, "development": develop, "options": chosen,
+               "names": {g: p.names[g] for g in groups}}
     if "experiment" in options:
         summary["experiment"] = options["experiment"]
-    return {"best": {**body, "growth": grow}, "summary": summary, "growth": grow}
+    return {"best": {**body, "growth": grow, "development": develop}, "summary": summary, "growth": grow}
 
 
 def growth_note(growth, generations: int, grow: dict, plugin: str = "?") -> str:
@@ -344,16 +369,71 @@ def make_part(p: Plan, kind: str, group: str, **kwargs):
 
 
 def build_parts(p: Plan) -> tuple:
-    """The run's morphology, growth schedule, learner and evaluator."""
+    """The run's morphology, growth schedule, learner, evaluator and development."""
     def make(kind: str, group: str, **kwargs):
         return make_part(p, kind, group, **kwargs)
 
     morphology = make("morphology", "morph")
     growth = make("growth", "growth")
+    development = build_development(p, morphology, growth)
     n_outputs = morphology.body(growth.stage(0)).n_controls
-    learner = make("learner", "learner", n_inputs=input_size(p.configs["learner"], n_outputs), n_outputs=n_outputs, seed=p.run.seed)
+    learner = build_learner(p, n_outputs, len(development.genes))
     evaluator = make("evaluator", "evaluator", spec=p.spec())
-    return morphology, growth, learner, evaluator
+    return morphology, growth, learner, evaluator, development
+
+
+def build_development(p: Plan, morphology, growth):
+    """The run's development (:mod:`morphdev.development`), refused (``ConfigError``, one
+    line) on a simulator that cannot move growth joints within an episode when it needs to."""
+    development = make_part(p, "development", "development", morphology=morphology, schedule=growth,
+                            episode=p.spec().episode_config())
+    name = p.names["development"]
+    if (development.within_lifetime or development.genes) and not simulator_moves_growth(p.names["sim"]):
+        able = [n for n in get_registry().names("simulator") if simulator_moves_growth(n)]
+        raise ConfigError(f"development={name}: sim={p.names['sim']} cannot give each individual its own growth "
+                          "or move growth joints within an episode; use development=schedule, or a simulator "
+                          f"that can ({', '.join(f'sim={n}' for n in able) or 'none registered can'})")
+    return development
+
+
+def simulator_moves_growth(name: str) -> bool:
+    """Whether simulator ``name`` takes a growth plan (``Simulator.lifetime_growth``, which its
+    registered factory states as an attribute so that nothing is built to ask)."""
+    return bool(getattr(get_registry().entry("simulator", name).factory, "lifetime_growth", False))
+
+
+def build_learner(p: Plan, n_outputs: int, n_genes: int = 0):
+    """The run's learner for a body with ``n_outputs`` controlled joints; with ``n_genes``
+    development genes per genome (``development_genes=``, passed only then, so that a learner
+    written before developments keeps working where none are evolved)."""
+    kwargs = {"n_inputs": input_size(p.configs["learner"], n_outputs), "n_outputs": n_outputs, "seed": p.run.seed}
+    if n_genes:
+        kwargs["development_genes"] = n_genes
+    return learner_factory(p, n_genes)(p.configs["learner"], **kwargs)
+
+
+def learner_factory(p: Plan, n_genes: int = 0):
+    """The run's learner factory; refused (``ConfigError``) if ``n_genes`` development genes
+    are to be evolved and the factory does not say it evolves them (``development_genes``)."""
+    factory = get_registry().entry("learner", p.names["learner"]).factory
+    if n_genes and not getattr(factory, "development_genes", False):
+        evolving = [e.name for e in get_registry().entries()
+                    if e.kind == "learner" and getattr(e.factory, "development_genes", False)]
+        raise ConfigError(f"development={p.names['development']}: learner={p.names['learner']} does not evolve "
+                          f"development genes; use learner={' or '.join(evolving) or '(none registered evolves them)'}")
+    return factory
+
+
+def development_genes(development, candidates) -> np.ndarray | None:
+    """The candidates' development genes [P, n] in [0, 1], checked against the development's."""
+    if not development.genes:
+        return None
+    genes = candidates.genes
+    if genes is None or np.shape(genes) != (candidates.size, len(development.genes)):
+        raise RuntimeError(f"the learner's candidates carry development genes of shape "
+                           f"{None if genes is None else list(np.shape(genes))}; the development needs "
+                           f"[{candidates.size}, {len(development.genes)}] ({', '.join(development.genes)})")
+    return genes
 
 
 def history_row(g: int, stage: float, grown: tuple[str, float], result, best_ever: float, evaluations: int,

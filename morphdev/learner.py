@@ -45,6 +45,9 @@ class Candidates(ABC):
 
     #: True when outputs depend on time alone (the paper's controllers).
     open_loop: bool = True
+    #: Each controller's development genes [size, n] in [0, 1] when the run's development
+    #: evolves some (:attr:`morphdev.development.Development.genes`); None otherwise.
+    genes: np.ndarray | None = None
 
     @property
     @abstractmethod
@@ -66,7 +69,11 @@ class Learner(ABC):
     """A search over controllers, driven by the generation loop with ask/tell.
 
     Constructed as ``cls(config, n_inputs, n_outputs, seed)``, with ``n_inputs`` from
-    :func:`input_size` (a closed-loop learner is told its observation's size too). ``ask``
+    :func:`input_size` (a closed-loop learner is told its observation's size too). A learner
+    that evolves development genes says so by a true ``development_genes`` attribute on its
+    registered factory; it is then given ``development_genes=n`` when the run's development
+    has n genes per genome, and its candidates carry them (:attr:`Candidates.genes`, in
+    [0, 1]), as do :meth:`best` (key ``development_genes``) and :meth:`controller_from`. ``ask``
     then ``tell`` once per generation, in that order. ``state``/``load_state`` round-trip everything needed to
     continue bit-identically, as JSON-compatible data (numbers, strings, lists, dicts).
 

@@ -5,6 +5,8 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from .body import Body
 
 
@@ -51,3 +53,27 @@ class Morphology(ABC):
     @abstractmethod
     def growth_quantity(self, stage: float) -> float:
         """The grown quantity at ``stage``, in the unit of :attr:`quantity` (history.csv's column)."""
+
+    def growth_setpoints(self, stages: np.ndarray) -> np.ndarray:
+        """The growth joints' setpoints at per-joint stages ``stages`` [..., G] (one stage per
+        growth joint, in ``Body.growth_joints`` order), for a development that moves them
+        within an episode or per individual (:mod:`morphdev.development`).
+
+        By default each joint's setpoint moves linearly from its value in ``body(0)`` to its
+        value in ``body(1)``; a morphology whose growth joints move otherwise overrides it.
+        """
+        lo = np.asarray(self.body(0.0).growth_setpoints, dtype=float)
+        hi = np.asarray(self.body(1.0).growth_setpoints, dtype=float)
+        return lo + np.asarray(stages, dtype=float) * (hi - lo)
+
+    def start_heights(self, stages: np.ndarray) -> np.ndarray:
+        """The root's start height (m) of bodies whose growth joints start at per-joint
+        stages ``stages`` [P, G]: [P].
+
+        By default the height of ``body(s)`` for the largest stage s of each body (the
+        longest leg stands on the ground), interpolated linearly between ``body(0)`` and
+        ``body(1)``; a morphology whose start height is not linear in its stage overrides it.
+        """
+        lo, hi = self.body(0.0).start_height, self.body(1.0).start_height
+        top = np.max(np.asarray(stages, dtype=float), axis=-1)
+        return lo + top * (hi - lo)

@@ -59,11 +59,15 @@ class Best:
         if not run.improved:
             return
         name = run.quantity.name
+        controller = run.learner.best()
         run.best = {
             "learner": run.plan.names["learner"], "fitness": run.best_ever, "generation": generation,
             "stage": run.stage, name: record[name], **run.description["best"], "sim": run.plan.names["sim"],
-            "controller": run.learner.best(),
+            "controller": controller,
         }
+        if run.development.genes:  # what the best individual's own development genes mean
+            run.best["development"] = {**run.best["development"],
+                                       "individual": run.development.describe(controller.get("development_genes"))}
         run.pending.best = encode_json(run.best)
 
 

@@ -33,10 +33,11 @@ import pluggy
 from . import hookspecs
 from .config import ConfigError, validate_section
 
-KINDS = ("morphology", "growth", "simulator", "learner", "evaluator", "analyzer", "recorder")
+KINDS = ("morphology", "growth", "development", "simulator", "learner", "evaluator", "analyzer", "recorder")
 # The config group that picks a part of each kind, in a run's order; ``record`` may be
 # ``false`` (no recorder). The analyzer has none: ``python -m morphdev.analyze`` configures it.
-GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "learner": "learner",
+GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "development": "development",
+               "learner": "learner",
                "evaluator": "evaluator", "record": "recorder"}
 _GROUP_OF = {kind: group for group, kind in GROUP_KINDS.items()}
 # ConfigStore group under which the schemas are stored: ``schema/morph/legged``. A group of

@@ -75,6 +75,12 @@ def precheck(argv: list[str], fresh: bool = False) -> tuple[list[str], str | Non
                 fail(f"bad override: {_first_line(err)}")
             sweeping = any(a in _MULTIRUN_FLAGS for a in argv)
             single = [ov.input_line for ov in parsed if not ov.is_sweep_override()]
+            swept = [ov.input_line for ov in parsed if ov.is_sweep_override()]
+            if swept and not sweeping and not info:
+                cfg = _compose(compose, single, parsed, loader)
+                if "MULTIRUN" not in str(cfg.hydra.get("mode")):  # a preset may be a sweep by itself
+                    fail(f"{swept[0]}: several values are a sweep; add -m to run one job per value "
+                         f"(python -m morphdev -m {' '.join(overrides)})")
             cfg = _compose(compose, single if sweeping else overrides, parsed, loader)
             sweeping = sweeping or "MULTIRUN" in str(cfg.hydra.get("mode"))
             if sweeping:  # every job validates its own config before it starts
@@ -95,7 +101,13 @@ def _compose(compose, overrides: list[str], parsed, loader):
     try:
         return compose(config_name="config", overrides=overrides, return_hydra_config=True)
     except Exception as err:
-        fail(_composition_line(err) or _unknown_key_line(compose, parsed, loader) or _first_line(err))
+        fail(composition_error(err, compose, parsed, loader))
+
+
+def composition_error(err: Exception, compose, parsed, loader) -> str:
+    """Hydra's composition error ``err`` as the one line every command prints: an option its
+    group lacks lists the group's options, a misspelt key names its closest match."""
+    return _composition_line(err) or _unknown_key_line(compose, parsed, loader) or _first_line(err)
 
 
 def _composition_line(err: Exception) -> str | None:

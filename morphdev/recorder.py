@@ -64,7 +64,13 @@ class Recorder(ABC):
         g, result = record["generation"], run.result
         if result.targets is not None and self.wants(g, run.last):
             best = int(np.argmax(result.fitness))
-            self.episode(g, run.body, run.evaluator.local_simulator().trajectory(run.body, result.targets[best]))
+            body, growth = run.lifetimes.individual(best)
+            sim = run.evaluator.local_simulator()
+            if growth is None:
+                trajectory = sim.trajectory(body, result.targets[best])
+            else:  # the individual's own body, growing within the episode
+                trajectory = sim.trajectory(run.body, result.targets[best], growth=growth)
+            self.episode(g, body, trajectory)
 
     @hookimpl
     def morphdev_run_end(self) -> None:

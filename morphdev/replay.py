@@ -2,7 +2,9 @@
 or ``python -m morphdev.replay --targets FILE.csv [morph=hexapod] [sim=dart] [stage=1]``.
 
 Rebuilds the run's best controller from ``best.json`` (plain data, no pickle), re-simulates it
-on the run's config (with the given overrides: another engine, another morphology stage),
+on the run's config (with the given overrides: another engine, another morphology stage) in
+its own development (a lifetime development's growth within the episode, an evolved
+development's genes: the best individual's own),
 prints its fitness beside the stored one, and writes a recording in the run directory with the
 run's own recorder (its ``record`` option; none with ``record=false``), named after the replay
 (``replay-<sim>[_stage<x>][_<overrides>]`` and the suffix of the run's recording, ``.rrd``;
@@ -49,14 +51,25 @@ def compose_config(overrides: list[str]):
 
     from .plugins import use_plugin_configs
 
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from .precheck import composition_error
+
     use_plugin_configs()  # plugins' config dirs, registered as a Hydra search-path plugin
     GlobalHydra.instance().clear()
     try:
         with initialize_config_module(config_module=CONFIG_MODULE, version_base="1.3"):
             try:
+                parsed = OverridesParser.create().parse_overrides(overrides)
+            except Exception as err:
+                fail(f"bad override: {str(err).strip().splitlines()[0]}")
+            try:
                 return compose(config_name="config", overrides=overrides)
             except Exception as err:
-                fail(str(err).strip().splitlines()[0])
+                # The main command's one line: an unknown option lists the group's options, a
+                # misspelt key names its closest match.
+                loader = GlobalHydra.instance().config_loader()
+                fail(composition_error(err, compose, parsed, loader))
     finally:
         GlobalHydra.instance().clear()
 
@@ -99,11 +112,24 @@ def replay_recorder_config(p, run_dir: Path, stage: float | None, overrides: lis
     return dataclasses.replace(config, file=path.name), path
 
 
+class FixedStage:
+    """A growth schedule at one stage for every generation: the stage a replay asks for."""
+
+    def __init__(self, stage: float):
+        self._stage = float(stage)
+
+    def stage(self, generation: int) -> float:
+        return self._stage
+
+    def ends_at(self) -> int:
+        return 0
+
+
 def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True) -> dict:
     """Re-simulate the best controller of ``run_dir``; return fitness, stored fitness, stage, file."""
     from .evaluator import SimulatorSpec
-    from .experiment import plan
-    from .learner import input_size, is_closed_loop
+    from .experiment import build_development, build_learner, development_genes, plan
+    from .learner import is_closed_loop
     from .plugins import get_registry
     from .rundir import read_json
 
@@ -120,23 +146,33 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
     rec_cfg, path = replay_recorder_config(p, run_dir, stage, overrides) if record else (None, None)
     stage = float(best["stage"] if stage is None else stage)
-    body = morphology.body(stage)
-    learner = registry.entry("learner", best["learner"]).factory(
-        p.configs["learner"], n_inputs=input_size(p.configs["learner"], body.n_controls), n_outputs=body.n_controls, seed=p.run.seed)
-    controller = learner.controller_from(best["controller"])
+    try:
+        development = build_development(p, morphology, FixedStage(stage))
+        learner = build_learner(p, morphology.body(stage).n_controls, len(development.genes))
+    except ConfigError as err:
+        fail(str(err))
+    controller = type(learner).controller_from(best["controller"])
+    # The best individual's own body over its lifetime, its schedule's stage fixed at ``stage``.
+    lives = development.lifetimes(int(best.get("generation") or 0), 1, development_genes(development, controller))
+    body, growth = lives.individual(0)
     spec: SimulatorSpec = p.spec()
     evaluator = registry.entry("evaluator", p.names["evaluator"]).factory(p.configs["evaluator"], spec=spec)
     try:
-        result = evaluator.evaluate(body, controller)
+        result = evaluator.evaluate(lives.body, controller, growth=lives.growth)
         if path is not None and result.targets is not None:
             recorder = registry.entry("recorder", p.names["record"]).factory(rec_cfg, run_dir=run_dir, names=p.names)
-            recorder.episode(0, body, evaluator.local_simulator().trajectory(body, result.targets[0]))
+            sim = evaluator.local_simulator()
+            trajectory = (sim.trajectory(body, result.targets[0]) if growth is None
+                          else sim.trajectory(lives.body, result.targets[0], growth=growth))
+            recorder.episode(0, body, trajectory)
             recorder.close()
         else:
             path = None
     finally:
         evaluator.close()
-    return {"fitness": float(result.fitness[0]), "stored": float(best["fitness"]), "stage": stage,
+    raw = result.raw
+    forward = float(raw.front_end[0, 0] - raw.front_start[0, 0]) if raw is not None else float("nan")
+    return {"fitness": float(result.fitness[0]), "stored": float(best["fitness"]), "stage": stage, "forward": forward,
             "stored_stage": float(best["stage"]), "sim": p.names["sim"], "stored_sim": best.get("sim"),
             "unstable": bool(result.unstable[0]), "recording": str(path) if path else None,
             "closed_loop": is_closed_loop(p.configs["learner"])}

@@ -19,7 +19,7 @@ class Run:
 
     Set once: ``plan`` (:class:`morphdev.experiment.Plan`), ``path`` and ``files``
     (:class:`~morphdev.rundir.RunDir`), ``fingerprint`` (of the config, for the checkpoint),
-    ``morphology``, ``growth``, ``learner``, ``evaluator``, ``quantity`` (the morphology's
+    ``morphology``, ``growth``, ``learner``, ``evaluator``, ``development``, ``quantity`` (the morphology's
     :class:`~morphdev.morphology.GrowthQuantity`), ``fields`` (history.csv's columns) and
     ``description`` (what best.json and summary.json say about the setup).
 
@@ -34,20 +34,23 @@ class Run:
     the disk). ``pending`` is the generation's batch for the writer while the save hook runs.
 
     The generation just finished, while its hooks run: ``generation``, ``stage``, ``body``,
-    ``result`` (the :class:`~morphdev.evaluator.Evaluation`), ``improved``
-    (its best beat every earlier one) and :attr:`last`.
+    ``lifetimes`` (the :class:`~morphdev.development.Lifetimes` it was scored on: each
+    individual's body over its lifetime), ``result`` (the :class:`~morphdev.evaluator.Evaluation`),
+    ``improved`` (its best beat every earlier one) and :attr:`last`.
     """
 
     def __init__(self, plan: Any, files: RunDir, fingerprint: str, parts: tuple, description: dict,
                  plugin_manager: Any):
         self.plan, self.files, self.path, self.fingerprint = plan, files, files.path, fingerprint
-        self.morphology, self.growth, self.learner, self.evaluator = parts
+        self.morphology, self.growth, self.learner, self.evaluator, self.development = parts
         self.quantity = self.morphology.quantity
-        self.fields = history_fields(self.quantity.name, self.learner.history_columns)
+        self.fields = history_fields(self.quantity.name,
+                                     (*self.learner.history_columns, *self.development.history_columns()))
         self.description = description
         self.rows: list[dict] = []
         self.evaluations, self.best_ever, self.best, self.wall_before = 0, -math.inf, None, 0.0
         self.generation, self.stage, self.body, self.result, self.improved = -1, 0.0, None, None, False
+        self.lifetimes = None
         self.writer = Writer()
         self.pending = None
         self.started = time.perf_counter()

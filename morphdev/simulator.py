@@ -45,6 +45,54 @@ class Trajectory:
     front: np.ndarray  # [T, 3]
 
 
+@dataclass(frozen=True)
+class GrowthPlan:
+    """Growth joints that move within each episode: every episode's own start and setpoints.
+
+    A batch's plan gives each episode (row ``p``) its own body over its lifetime, on top of
+    the batch's body (its structure, joints, ranges and caps): the root starts at
+    ``start_height[p]``, every growth joint at ``start[p]`` (in
+    :attr:`~morphdev.body.Body.growth_joints` order, m or rad), and during control step ``k``
+    the growth servos hold ``setpoints[p, k]``. Without a plan every episode starts from the
+    body's own start state and holds its setpoints (:attr:`~morphdev.body.Body.growth_setpoints`).
+
+    Attributes:
+        start: [P, G] each growth joint's position at the start of each episode.
+        setpoints: [P, K, G] each growth joint's setpoint during each control step.
+        start_height: [P] the root's start z (m).
+    """
+
+    start: np.ndarray
+    setpoints: np.ndarray
+    start_height: np.ndarray
+
+    def __post_init__(self) -> None:
+        p, g = np.shape(self.start)
+        if np.ndim(self.setpoints) != 3 or np.shape(self.setpoints)[0] != p or np.shape(self.setpoints)[2] != g:
+            raise ValueError(f"GrowthPlan: setpoints {np.shape(self.setpoints)} do not match start {(p, g)}")
+        if np.shape(self.start_height) != (p,):
+            raise ValueError(f"GrowthPlan: start_height {np.shape(self.start_height)} for {p} episodes")
+
+    @property
+    def size(self) -> int:
+        """The number of episodes."""
+        return len(self.start_height)
+
+    def part(self, start: int, stop: int) -> GrowthPlan:
+        """Episodes ``start`` to ``stop`` (a worker's slice of a batch)."""
+        return GrowthPlan(self.start[start:stop], self.setpoints[start:stop], self.start_height[start:stop])
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The plan as three numpy arrays (what crosses into a worker); :meth:`from_arrays` rebuilds it."""
+        return (np.asarray(self.start, dtype=float), np.asarray(self.setpoints, dtype=float),
+                np.asarray(self.start_height, dtype=float))
+
+    @classmethod
+    def from_arrays(cls, arrays) -> GrowthPlan | None:
+        """The plan of :meth:`arrays` (None for None)."""
+        return None if arrays is None else cls(*arrays)
+
+
 class JointProbe(NamedTuple):
     """One joint's servo record over an episode, one entry per physics step.
 
@@ -72,6 +120,14 @@ class Simulator(ABC):
     #: Whether ``simulate_batch`` uses several native threads itself (``threads`` argument).
     native_batch: bool = False
 
+    #: Whether the backend moves growth joints within an episode (``growth=``, a
+    #: :class:`GrowthPlan`, in :meth:`simulate_batch`, :meth:`trajectory` and
+    #: :meth:`simulate_policy`); the core refuses a lifetime development on one that does not.
+    lifetime_growth: bool = False
+    #: How far (m or rad) a growth joint may lag the setpoint ramp of a plan, as the
+    #: conformance suite's ramp check asserts it.
+    growth_ramp_tol: float = 0.003
+
     #: How repeatable an episode is: ``"bitwise"`` (the same controls give the same bits) or
     #: the largest fitness difference (m) between two runs of the same controls, e.g. 1e-9.
     #: The conformance suite (:mod:`morphdev.testing`) asserts what the backend declares.
@@ -90,21 +146,28 @@ class Simulator(ABC):
         self.episode = episode
 
     @abstractmethod
-    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
+    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1,
+                       growth: GrowthPlan | None = None) -> BatchResult:
         """Run one episode per row of ``targets`` [P, control_steps, body.n_controls] (rad).
 
         Each episode starts from the body's start pose: root at ``body.start_height``, all
         controlled joints at 0, growth joints at their setpoints (``body.growth_setpoints``,
         position and target). Target ``targets[p, k]`` is applied during control step k. Must
         never raise on a physics blow-up: mark the episode in ``unstable`` instead.
+
+        ``growth`` (backends with :attr:`lifetime_growth` only; the core passes it only then):
+        each episode's own start height, growth joints' start and per-step setpoints instead
+        (:class:`GrowthPlan`); the front point's start is then each episode's own.
         """
 
     @abstractmethod
-    def trajectory(self, body: Body, targets: np.ndarray) -> Trajectory:
-        """Re-run one episode (``targets`` [control_steps, controls]) capturing link poses."""
+    def trajectory(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> Trajectory:
+        """Re-run one episode (``targets`` [control_steps, controls]) capturing link poses;
+        ``growth`` is a one-episode plan (as in :meth:`simulate_batch`)."""
 
-    def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
-        """One closed-loop episode; the observation is the controlled joints' positions.
+    def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
+        """One closed-loop episode; the observation is the controlled joints' positions;
+        ``growth`` is a one-episode plan (as in :meth:`simulate_batch`).
 
         Backends that cannot step under Python control raise NotImplementedError.
         """

@@ -30,6 +30,20 @@ def shipped_option(group: str, option: str) -> dict:
     return OmegaConf.to_container(compose_config([f"{group}={option}"])[group], resolve=True)
 
 
+def run_history(overrides: list[str], run_dir: Path) -> list[dict]:
+    """Run the experiment ``overrides`` compose to in-process (``run_experiment``, no
+    recording, no progress bar) into ``run_dir``; its history.csv rows without the wall time."""
+    import csv
+
+    from morphdev.experiment import plan, run_experiment
+    from morphdev.replay import compose_config
+
+    cfg = compose_config([*overrides, "record=false", "progress=false", "hydra.mode=RUN"])
+    run_experiment(plan(cfg), run_dir)
+    with (run_dir / "history.csv").open(newline="") as f:
+        return [{k: v for k, v in row.items() if k != "wall_s"} for row in csv.DictReader(f)]
+
+
 def run_cli(*args: str, cwd: Path, env: dict | None = None, timeout: float = 300, module: str = "morphdev"):
     """Run ``python -m morphdev`` in a subprocess; return the CompletedProcess."""
     full_env = {**os.environ, **(env or {})}

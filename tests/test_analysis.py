@@ -202,7 +202,7 @@ def test_cli_progress_and_one_line_error(sweep, tmp_path):
     assert bad.stderr.strip().count("\n") == 0 and "holds no morphdev runs" in bad.stderr
     unknown = subprocess.run([sys.executable, "-m", "morphdev.analyze", str(sweep), "--analyzer", "nope"],
                              capture_output=True, text=True, timeout=60)
-    assert unknown.returncode == 2 and "unknown analyzer; known: paper" in unknown.stderr
+    assert unknown.returncode == 2 and "unknown analyzer; known: conditions, paper" in unknown.stderr
 
 
 @pytest.mark.slow

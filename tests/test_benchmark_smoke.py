@@ -27,3 +27,58 @@ def test_benchmark_smoke_writes_the_results_table(tmp_path):
                    "outside simulation", "Default run", "Peak RSS"):
         assert needle in text, needle
     assert "| bitwise |" in text  # every evaluator agreed with serial on the same controllers
+
+
+def test_lifetime_benchmark_smoke_writes_its_section(tmp_path):
+    out = tmp_path / "results.md"
+    out.write_text("# Benchmark results\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmarks.lifetime", "--episodes", "2", "--repeats", "1", "--engines", "mujoco",
+         "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    text = out.read_text()
+    assert text.startswith("# Benchmark results\n") and "Growth within the lifetime against a fixed body" in text
+    row = next(line for line in text.splitlines() if line.startswith("| mujoco |"))
+    assert row.endswith("| bitwise |")  # a plan holding the body's own setpoints is the fixed body
+
+
+def test_gaits_benchmark_smoke_writes_its_section(tmp_path):
+    """One gait (a made-up one, so that the test needs no folder outside the repository), MuJoCo, 2 replays."""
+    import numpy as np
+
+    from morphdev.plugins import get_registry
+
+    body = get_registry().build("morphology", "legged", {"legs": 4, "layout": "scene"}, prefix="morph").body(1.0)
+    names = [j.name for j in body.controlled]
+    k = np.arange(30)[:, None]
+    gait = 0.6 * np.sin(k + np.arange(len(names))[None, :] * np.pi / 2)
+    gaits = tmp_path / "gaits"
+    gaits.mkdir()
+    rows = [",".join(names)] + [",".join(f"{x:.6f}" for x in row) for row in gait]
+    (gaits / "walk.csv").write_text("\n".join(rows) + "\n")
+    (gaits / "vrep_fitness.csv").write_text("file,morph,vrep_head_x_m\nwalk.csv,quadruped,1.0\n")
+    out = tmp_path / "results.md"
+    out.write_text("# Benchmark results\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmarks.gaits", "--gaits", str(gaits), "--engines", "mujoco", "--replays", "2",
+         "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    text = out.read_text()
+    assert text.startswith("# Benchmark results\n")
+    assert "<!-- gaits-benchmark -->" in text and "<!-- /gaits-benchmark -->" in text
+    assert "Replays are chaotic" in text and "2 replays each" in text
+    for header in ("| engine | gait (robot) | V-REP head x (m) | mean head x (m) | std (m) | min .. max (m) | unstable "
+                   "| ratio mean / V-REP |",
+                   "| engine | quadruped | mean ratio | every gait >= 0.85 |",
+                   "| engine | gait | body's lowest corner (mm) | body centre mean / lowest (mm) "
+                   "| feet's lowest corner (mm) | largest tilt (deg) | feet's slip (m) | servo saturation (replay 0) "
+                   "| growth sag mean / max (mm) | s |"):
+        assert header in text, header
+    rows = [line for line in text.splitlines() if line.startswith("| mujoco |")]
+    assert len(rows) == 3  # the gait's row, the engine's ratios, the diagnostics
+    cells = rows[0].split(" | ")
+    assert cells[1] == "walk.csv (quadruped)" and cells[2] == "1.000"
+    low, high = (float(x) for x in cells[5].split(" .. "))
+    assert low <= float(cells[3]) <= high  # the mean lies within the replays' range

@@ -23,7 +23,14 @@ GROUPS = ("sim", "morph", "growth", "learner", "evaluator")
 EXPERIMENTS = ("paper", "paper_small")
 # Keys a schema gained after the fixture was made, with their default as JSON: a new key with
 # its default changes nothing that ran before; anything else in a composed config must not move.
-ADDED_SINCE = {"learner.closed_loop": "false"}
+ADDED_SINCE = {"learner.closed_loop": "false",
+               # development genes' mutation (learner=neat; learner=multineat)
+               "learner.development_mutate_rate": "0.2", "learner.development_mutate_power": "0.1",
+               "learner.development_mutation_rate": "0.5", "learner.development_mutation_max_power": "0.1",
+               # the development group, its default the paper's (the fingerprint leaves it out)
+               "development.name": '"schedule"',
+               # the episode's preroll, none by default
+               "episode.preroll_steps": "0"}
 
 
 def _compose_all() -> dict[str, dict]:
@@ -97,18 +104,43 @@ def test_composed_config_unchanged(composed, line):
         assert not changed, f"{line}: {part} (now, before): {changed}"
 
 
+# Options and groups added after the fixture was made: new choices change nothing that ran before.
+ADDED_OPTIONS = {"growth": {"constant"}, "sim": {"ode"}, "experiment": {"development_study"}}
+ADDED_GROUPS = ("development",)
+
+
+def _help_rows(text: str) -> list[str]:
+    """--help's lines without what was added since the fixture: new keys, new options in the
+    group lists, and the sections of new groups (a title line down to its blank line)."""
+    added = tuple(f"  {k}=" for k in ADDED_SINCE)
+    rows, skipping = [], False
+    for r in text.splitlines():
+        if skipping:
+            skipping = bool(r.strip())
+            continue
+        group, sep, options = r.partition(": ")
+        if r.startswith(tuple(f"{g}=" for g in ADDED_GROUPS)):
+            skipping = True
+            continue
+        if sep and group in ADDED_GROUPS:
+            continue
+        if sep and group in ADDED_OPTIONS:
+            r = f"{group}: " + ", ".join(o for o in options.split(", ") if o not in ADDED_OPTIONS[group])
+        if not r.startswith(added):
+            rows.append(" ".join(r.split()))  # a longer new key widens its section's columns
+    return rows
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("line", sorted(_expected()))
 def test_help_unchanged(composed, line):
-    added = tuple(f"  {k}=" for k in ADDED_SINCE)
-    now, before = ([r for r in text.splitlines() if not r.startswith(added)]
-                   for text in (composed[line]["help"], _expected()[line]["help"]))
-    assert now == before
+    assert _help_rows(composed[line]["help"]) == _help_rows(_expected()[line]["help"])
 
 
 @pytest.mark.slow
 def test_every_option_is_covered(composed):
-    assert sorted(composed) == sorted(_expected())
+    new = {f"{group}={option}" for group, options in ADDED_OPTIONS.items() for option in options}
+    assert sorted(set(composed) - new) == sorted(_expected())
 
 
 if __name__ == "__main__":

@@ -131,9 +131,17 @@ def test_the_body_from_the_docs_has_one_growth_joint_and_four_controls(stretch):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("engine", ["mujoco", "pybullet", "dart"])
+@pytest.mark.parametrize("engine", ["mujoco", "pybullet", "dart", "ode"])
 def test_every_engine_holds_the_spine_of_the_docs_body_at_its_setpoint(stretch, engine):
-    pytest.importorskip({"mujoco": "mujoco", "pybullet": "pybullet", "dart": "dartpy"}[engine])
+    if engine == "ode":  # the system's libode, loaded by ctypes: no module to import
+        from morphdev_plugins.ode import binding
+
+        try:
+            binding.load()
+        except binding.OdeMissing as err:
+            pytest.skip(str(err))
+    else:
+        pytest.importorskip({"mujoco": "mujoco", "pybullet": "pybullet", "dart": "dartpy"}[engine])
     from morphdev.episode import EpisodeConfig
     from morphdev.plugins import get_registry
 

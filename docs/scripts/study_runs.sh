@@ -8,7 +8,7 @@
 #
 # Each piece writes <sweeps dir>/<name>/; run the same line again to resume (on the same
 # machine: a piece's checkpoints live in the sweeps dir, so on a machine that is not kept a
-# piece must finish within the sitting, or its unfinished seeds be run again later into
+# piece must finish before the machine stops, or its unfinished seeds be run again later into
 # another folder, which the analysis takes as part of the same design). The quadruped's
 # reference and G = 60 on MuJoCo are the fidelity run (a) (paper_quadruped), so q80 adds G = 80
 # beside it. Each finished piece is analyzed alone, by engine, and its folder committed:
@@ -41,7 +41,7 @@ for which in "$@"; do
     octa) run_piece mujoco_octopod morph=octopod growth.until=0,100 'seed=range(5)' ;;
     octb) run_piece mujoco_octopod_rest morph=octopod growth.until=0,100 'seed=range(5,10)' ;;
     pyb) run_piece pybullet_quadruped sim=pybullet morph=quadruped growth.until=0,60 'seed=range(5)' ;;
-    # what a sitting of pyb on a machine that was not kept left unfinished (its seeds 3-4 of
+    # what pyb left unfinished on a machine that was not kept (its seeds 3-4 of
     # G = 60); analyzed with pyb's committed runs.csv, copied back into the sweeps dir so that
     # the run names stay relative to it:
     #   mkdir -p <sweeps>/pybullet_quadruped && cp docs/results/pybullet_quadruped/runs.csv <sweeps>/pybullet_quadruped/
@@ -49,7 +49,7 @@ for which in "$@"; do
     #       --by sim --out docs/results/pybullet_quadruped
     pybr) run_piece pybullet_quadruped_rest sim=pybullet morph=quadruped growth.until=60 'seed=range(3,5)' ;;
     dart) run_piece dart_quadruped sim=dart morph=quadruped growth.until=0,60 'seed=range(5)' ;;
-    # dart in two pieces that each fit a sitting on a machine that is not kept: seeds 0-2 into
+    # dart in two pieces that each finish within about two hours on a machine that is not kept: seeds 0-2 into
     # dart's own folder, seeds 3-4 into a second one, joined as pybr joins pyb:
     #   python -m morphdev.analyze <sweeps>/dart_quadruped/runs.csv <sweeps>/dart_quadruped_rest \
     #       --by sim --out docs/results/dart_quadruped
@@ -62,7 +62,7 @@ for which in "$@"; do
     qrestb) run_piece mujoco_quadruped_rest2 morph=quadruped growth.until=20,40,100,120 'seed=range(5,10)' ;;
     pyb80) run_piece pybullet_quadruped_g80 sim=pybullet morph=quadruped growth.until=80 'seed=range(5)' ;;
     dart80) run_piece dart_quadruped_g80 sim=dart morph=quadruped growth.until=80 'seed=range(5)' ;;
-    # pyb80 and dart80 as one design in parts that each fit a sitting, read as one with --by sim
+    # pyb80 and dart80 as one design in parts that each finish within about two hours, read as one with --by sim
     # (as pybr joins pyb). g80a: seeds 0-2 of both engines in one sweep (its jobs go seed by
     # seed, so its last DART run is alone on a core at the end). g80b: seeds 3-4, DART's pair
     # first and then pybullet's, each pair on both cores, the shorter runs last:
@@ -77,7 +77,7 @@ for which in "$@"; do
     #   mkdir -p <sweeps>/mujoco_quadruped && cp docs/results/mujoco_quadruped/runs.csv <sweeps>/mujoco_quadruped/
     #   python -m morphdev.analyze <sweeps>/mujoco_quadruped/runs.csv <sweeps>/mujoco_quadruped_30 \
     #       [<sweeps>/mujoco_quadruped_30b] --fill sim=mujoco --out docs/results/mujoco_quadruped_30
-    # (q30a / q30b: the same in two halves that each fit a sitting, the second in its own folder)
+    # (q30a / q30b: the same in two halves that each finish within about two hours, the second in its own folder)
     q30) run_piece mujoco_quadruped_30 morph=quadruped growth.until=0,60 'seed=range(10,30)' ;;
     q30a) run_piece mujoco_quadruped_30 morph=quadruped growth.until=0,60 'seed=range(10,20)' ;;
     q30b) run_piece mujoco_quadruped_30b morph=quadruped growth.until=0,60 'seed=range(20,30)' ;;

@@ -26,12 +26,13 @@ from typing import Any, Callable, Iterator
 import numpy as np
 
 from morphdev.body import Body, Joint, Link
+from morphdev.development import plan_from_stages, ramp
 from morphdev.episode import EpisodeConfig, fitness_from
 from morphdev.plugins import get_registry
-from morphdev.simulator import Simulator
+from morphdev.simulator import GrowthPlan, Simulator
 
 from .gaits import trot
-from .kinematics import joint_positions
+from .kinematics import joint_positions, link_origins
 
 # Tolerances, in one place so that a backend author sees what is asserted.
 MASS_RTOL = 0.01  # total mass within 1 % of the description
@@ -62,6 +63,8 @@ FIT_LOG_TOL = 0.10  # ... and every point of the fit within 0.1 of ln(error) (10
 FIT_FLOOR = 1e-3  # the approach is fitted while the error is 1e-3 .. 0.8 of v_max dt / P
 SAG_REVOLUTE_TOL = 0.003  # standing on zero targets for 3 s: revolute joints within 3 mrad
 SAG_PRISMATIC_TOL = 0.00025  # ... and growth joints within 0.25 mm of the extension (m)
+RAMP_TOL = 0.003  # a growth joint follows its plan's ramp within 3 mm (or the backend's growth_ramp_tol)
+PLAN_START_TOL = 1e-6  # ... and starts where the plan says, root and growth joints (m)
 
 
 class ConformanceError(AssertionError):
@@ -570,6 +573,122 @@ def check_servo_sag(
     return out
 
 
+# -- growth within the lifetime (GrowthPlan) ---------------------------------------------------
+def _lifetime_simulator(name: str, config: dict | None, episode: EpisodeConfig | None = None) -> Simulator:
+    """The backend, if it moves growth joints within an episode (SkipCheck if it does not).
+
+    The core asks the registered factory (``lifetime_growth`` on it, so that nothing is built
+    to ask); a factory and a simulator that disagree fail: the core would never hand the
+    simulator a plan, or would hand one to a simulator that ignores it.
+    """
+    sim = make_simulator(name, config, episode)
+    declared = bool(getattr(sim, "lifetime_growth", False))
+    factory = bool(getattr(get_registry().entry("simulator", name).factory, "lifetime_growth", False))
+    if declared != factory:
+        sim.close()
+        raise ConformanceError(f"{name}: the simulator says lifetime_growth={declared}, its registered factory "
+                               f"{factory} (the core asks the factory)")
+    if not declared:
+        sim.close()
+        raise SkipCheck(f"{name}: lifetime_growth is False, it does not move growth joints within an episode")
+    return sim
+
+
+def stage_plan(morph, body: Body, start: float, end: float, steps: int, episodes: int = 1) -> GrowthPlan:
+    """A plan whose growth joints ramp from stage ``start`` to ``end`` over ``steps`` control
+    steps (:func:`morphdev.development.ramp`), the same for ``episodes`` episodes."""
+    n = len(body.growth_joints)
+    a, b = np.full((episodes, n), float(start)), np.full((episodes, n), float(end))
+    return plan_from_stages(morph, body, a, ramp(a, b, steps))
+
+
+def _joined(*plans: GrowthPlan) -> GrowthPlan:
+    return GrowthPlan(*(np.concatenate(parts) for parts in zip(*(p.arrays() for p in plans))))
+
+
+def check_growth_ramp(name: str, config: dict | None = None, legs: int = 4) -> dict:
+    """A leg grows as its plan says: one episode of the trot whose growth setpoints ramp from
+    stage 0 to stage 1 (0.10 to 0.175 m legs, :func:`morphdev.development.ramp`), joint
+    positions read from the trajectory. The root and every growth joint start at the plan's
+    start (within 1e-6 m), and after each control step every growth joint is within the
+    backend's ``growth_ramp_tol`` (default 3 mm) of the setpoint it held during that step.
+    Skipped on a backend without ``lifetime_growth``."""
+    with _skips(name):
+        ep = EpisodeConfig()
+        morph, body = legged_body(legs, 0.0)
+        plan = stage_plan(morph, body, 0.0, 1.0, ep.control_steps)
+        with _closing(_lifetime_simulator(name, config, ep)) as sim:
+            tol = float(getattr(sim, "growth_ramp_tol", RAMP_TOL))
+            traj = sim.trajectory(body, trot(body, ep.control_steps), growth=plan)
+        q = joint_positions(body, traj)
+        names = [j.name for j in body.growth_joints]
+        got = np.stack([q[j] for j in names], axis=1)  # [T, G]
+        _fail(bool(np.all(np.isfinite(got))), f"{name}: non-finite growth joint positions on the ramp")
+        start_err = float(np.max(np.abs(got[0] - plan.start[0])))
+        height_err = abs(float(link_origins(body, traj)[0, 0, 2]) - float(plan.start_height[0]))
+        _fail(start_err <= PLAN_START_TOL and height_err <= PLAN_START_TOL,
+              f"{name}: the ramp's episode starts {start_err:.3g} m from the plan's growth joints' start and "
+              f"{height_err:.3g} m from its start height (tolerance {PLAN_START_TOL:g} m)")
+        lag = got[1:] - plan.setpoints[0]  # position after control step k - the setpoint held during it
+        k, g = np.unravel_index(int(np.argmax(np.abs(lag))), lag.shape)
+        worst = float(abs(lag[k, g]))
+        _fail(worst <= tol,
+              f"{name}: {names[g]} is {lag[k, g] * 1000:+.2f} mm from its ramp's setpoint "
+              f"{plan.setpoints[0, k, g]:.4f} m after control step {k} (tolerance {tol * 1000:.1f} mm)")
+    return {"max_lag": worst, "tolerance": tol, "grown": float(np.mean(got[-1] - got[0]))}
+
+
+def check_growth_plans(name: str, config: dict | None = None, legs: int = 4) -> dict:
+    """Every episode of a batch lives its own plan: a batch of two trot episodes on the body at
+    stage 0.5, one growing from stage 0 to 1 and one shrinking from 1 to 0, starts each at its
+    own height (the front points' start z differ by the plans' start heights, within 1e-9 m),
+    ends them apart, and gives each the fitness it gets in a batch of its own;
+    ``simulate_policy`` replaying the trot on the second plan gives that fitness too. A plan
+    holding the body's own start and setpoints gives ``simulate_batch``'s result without a
+    plan. Fitness within the backend's declared determinism (bitwise or its tolerance).
+    Skipped on a backend without ``lifetime_growth``."""
+    with _skips(name):
+        ep = EpisodeConfig()
+        morph, body = legged_body(legs, 0.5)
+        steps = ep.control_steps
+        up, down = stage_plan(morph, body, 0.0, 1.0, steps), stage_plan(morph, body, 1.0, 0.0, steps)
+        own = GrowthPlan(np.tile(body.growth_setpoints, (1, 1)), np.tile(body.growth_setpoints, (1, steps, 1)),
+                         np.array([body.start_height]))
+        gait = trot(body, steps)
+        targets = np.stack([gait, gait])
+        with _closing(_lifetime_simulator(name, config, ep)) as sim:
+            declared = getattr(sim, "deterministic", 1e-9)
+
+            def fitness(raw):
+                _fail(not np.any(raw.unstable), f"{name}: a trot episode with a growth plan blew up")
+                return fitness_from(raw.front_start, raw.front_end, raw.unstable, ep)[0]
+
+            both = sim.simulate_batch(body, targets, growth=_joined(up, down))
+            alone = [sim.simulate_batch(body, targets[:1], growth=plan) for plan in (up, down)]
+            policy = sim.simulate_policy(body, lambda k, obs: gait[k], growth=down)
+            planned = sim.simulate_batch(body, targets[:1], growth=own)
+            plain = sim.simulate_batch(body, targets[:1])
+        rise = float(both.front_start[0, 2] - both.front_start[1, 2])
+        want = float(up.start_height[0] - down.start_height[0])
+        _fail(abs(rise - want) <= 1e-9 and np.allclose(both.front_start[0, :2], both.front_start[1, :2], atol=1e-9),
+              f"{name}: two plans in one batch start the front points {both.front_start[0]} and {both.front_start[1]}; "
+              f"their start heights differ by {want:+.4f} m")
+        _fail(not np.allclose(both.front_end[0], both.front_end[1], atol=1e-6),
+              f"{name}: a growing and a shrinking body end the same trot at the same point {both.front_end[0]}")
+        out = {"declared": declared, "start_rise": rise}
+        batch = fitness(both)
+        for label, a, b in (("growing, in a batch and alone", batch[:1], fitness(alone[0])),
+                            ("shrinking, in a batch and alone", batch[1:], fitness(alone[1])),
+                            ("shrinking, simulate_policy and simulate_batch", batch[1:], fitness(policy)),
+                            ("the body's own plan and no plan", fitness(planned), fitness(plain))):
+            ok, diff = _same(a, b, declared)
+            out[label] = diff
+            _fail(ok, f"{name}: {label}: fitness differs by {diff:.3g} (declared determinism: {declared})")
+        ok, diff = _same(planned.front_start, plain.front_start, declared)
+        _fail(ok, f"{name}: the body's own plan starts the front point {diff:.3g} m from no plan's")
+    return out
+
+
 #: Every check, in the order the suite runs them.
 CHECKS: dict[str, Callable[..., dict]] = {
     "total_mass": check_total_mass,
@@ -586,6 +705,8 @@ CHECKS: dict[str, Callable[..., dict]] = {
     "servo_step_revolute": check_servo_step_revolute,
     "servo_step_prismatic": check_servo_step_prismatic,
     "servo_sag": check_servo_sag,
+    "growth_ramp": check_growth_ramp,
+    "growth_plans": check_growth_plans,
 }
 
 

@@ -80,3 +80,9 @@ class ConformanceSuite:
 
     def test_servo_sag(self, simulator_name):
         _run(c.check_servo_sag, simulator_name, self.simulator_config)
+
+    def test_growth_ramp(self, simulator_name):
+        _run(c.check_growth_ramp, simulator_name, self.simulator_config)
+
+    def test_growth_plans(self, simulator_name):
+        _run(c.check_growth_plans, simulator_name, self.simulator_config)

@@ -26,7 +26,7 @@ class PaperAnalyzer(Analyzer):
 
     def analyze(self, sweep_dir, out_dir: Path, log=print) -> list[Path]:
         """Analyze ``sweep_dir`` (a path, or a list of paths read as one study) into ``out_dir``."""
-        from . import figures, tables
+        from . import development, figures, tables
         from .claims import CLAIM_FIELDS, Claims
         from .report import render
         from .runs import CONFIG_NOTES, load_study, write_runs_csv
@@ -88,6 +88,14 @@ class PaperAnalyzer(Analyzer):
         else:
             notes.append("no growth run reaches the end of its development: no Fig. 4")
         written += fig_files
+        dev_rows = development.table(cells, fams)
+        dev_files: list[Path] = []
+        for morph in morphs:
+            mine = {v: tables.family(cells, morph, v) for m, v in fams if m == morph}
+            if any(r["morph"] == morph for r in dev_rows):
+                dev_files += figures._save(development.figure(morph, development.family_lines(mine)), out_dir, f"development_{morph}",
+                                           cfg.formats, cfg.dpi)
+        written += dev_files
 
         # the fewest generations of a cell's complete runs: whether its growth ends within them
         generations = {k: min(len(r.rows) for r in rs if r.complete) for k, rs in cells.items()
@@ -105,6 +113,9 @@ class PaperAnalyzer(Analyzer):
         pngs = [p.name for p in fig_files if p.suffix == ".png"] or [p.name for p in fig_files]
         report = render(runs=runs, stats=stats, claims=claims, notes=notes, figures=pngs,
                         config=cfg, morphs=morphs, keys=keys, variants=labels, config_notes=bool(study.notes))
+        if dev_rows:  # after the paper's sections: a study without development reads as before
+            dev_pngs = [p.name for p in dev_files if p.suffix == ".png"] or [p.name for p in dev_files]
+            report = report.rstrip("\n") + "\n\n" + "\n".join(development.report_lines(dev_rows, dev_pngs)) + "\n"
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
         for path in written:

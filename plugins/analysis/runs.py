@@ -308,18 +308,21 @@ def write_runs_csv(runs: list[Run], path: Path, keys: list[str] | None = None) -
     ``until``: that is how :func:`read_runs_csv` tells them from the history's columns.
     """
     keys = list(runs[0].variant) if keys is None and runs else list(keys or [])
-    clash = set(keys) & set(RUN_FIELDS + HISTORY_FIELDS)
+    from .development import columns as development_columns
+
+    history = HISTORY_FIELDS + development_columns(runs)  # a development's columns, when its runs have them
+    clash = set(keys) & set(RUN_FIELDS + history)
     if clash:
         raise ConfigError(f"variant key {', '.join(sorted(clash))} is also a runs.csv column; leave it out (--by)")
     with open(path, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS[:1] + keys + RUN_FIELDS[1:] + HISTORY_FIELDS)
+        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS[:1] + keys + RUN_FIELDS[1:] + history)
         writer.writeheader()
         for run in runs:
             head = {"morph": run.morph, **{k: run.variant.get(k, variants.NONE) for k in keys}, "until": run.until,
                     "seed": run.seed, "run": run.run, "status": run.status,
                     "generations_expected": run.generations_expected}
             for row in run.rows or [{}]:
-                writer.writerow({**head, **{k: _fmt(row.get(k)) for k in HISTORY_FIELDS}})
+                writer.writerow({**head, **{k: _fmt(row.get(k)) for k in history}})
 
 
 def _fmt(value):
@@ -344,13 +347,14 @@ def read_runs_csv(path: Path) -> list[Run]:
         names = list(reader.fieldnames)
         start, stop = names.index("morph") + 1, names.index("until")
         keys = names[start:stop]
+        history = HISTORY_FIELDS + [n for n in names if n.startswith("dev_")]
         for row in reader:
             run = runs.get(row["run"])
             if run is None:
                 run = runs[row["run"]] = Run(row["morph"], int(row["until"]), int(row["seed"]), row["run"],
                                              row["status"], int(row["generations_expected"]))
                 run.setup = variants.TableSetup({k: row[k] for k in keys}, run.generations_expected)
-            values = {k: float(row[k]) for k in HISTORY_FIELDS if row.get(k) not in (None, "")}
+            values = {k: float(row[k]) for k in history if row.get(k) not in (None, "")}
             if values:
                 run.rows.append(values)
     if not runs:

@@ -3,6 +3,10 @@
 The search runs in numpy (pycma); a generation's candidates are a [P, D] parameter matrix
 whose control sequences come from one batched torch call (:class:`~.policy.PolicyBatch`).
 torch and pycma are imported when a learner is built, not when the plugin registers.
+
+Development genes (``development_genes=n``, e.g. ``development=evolved``) are n more
+dimensions of the search vector, after the policy's parameters, starting at 0.5 and searched
+with the same step size; :func:`gene_map` maps each into [0, 1].
 """
 from __future__ import annotations
 
@@ -18,6 +22,21 @@ STATE_FORMAT = "morphdev.cmaes/1"
 _WORST = 1e300
 
 
+def gene_map(x: np.ndarray) -> np.ndarray:
+    """Development genes in [0, 1] from their search coordinates: reflection at 0 and 1
+    (a triangle wave of period 2, the identity on [0, 1]).
+
+    Not clipping: a clipped coordinate beyond a bound has the same fitness wherever it is, so
+    CMA-ES gets no signal there and its mean and step size drift; reflected, every coordinate
+    means a different gene near the bounds, the landscape stays continuous, nothing is flat,
+    and the bounds themselves are reached (stage 0 or 1: no development). Not a logistic map
+    either, which never reaches 0 or 1 and compresses the genes near them. Inside [0, 1] a
+    coordinate is its gene, bit for bit.
+    """
+    t = np.mod(np.asarray(x, dtype=float), 2.0)
+    return np.where(t > 1.0, 2.0 - t, t)
+
+
 def _libraries():
     try:
         import cma
@@ -31,9 +50,10 @@ class PolicyCandidates(Candidates):
     """A generation of torch policies: outputs [P, K, A] from one batched forward (open
     loop), or one policy at a time step by step (closed loop, ``open_loop=False``)."""
 
-    def __init__(self, batch, open_loop: bool = True):
+    def __init__(self, batch, open_loop: bool = True, genes: np.ndarray | None = None):
         self.batch = batch
         self.open_loop = open_loop
+        self.genes = genes  # development genes [P, n] in [0, 1], or None
 
     @property
     def size(self) -> int:
@@ -63,16 +83,22 @@ class CmaesLearner(Learner):
     ``randn`` option, so numpy's global generator is neither used nor reseeded) and the
     start mean is torch's default initialisation under ``torch.manual_seed(seed)`` inside
     ``torch.random.fork_rng`` (torch's global generator is left as it was).
+
+    With ``development_genes=n`` the search vector ends with n development coordinates (see
+    the module docstring); without (n = 0) it is the policy's parameters alone, as before.
     """
 
     #: Per-generation column of history.csv (see :meth:`history_values`).
     history_columns = ("sigma",)
+    #: This learner evolves development genes (:class:`morphdev.learner.Learner`).
+    development_genes = True
 
-    def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
+    def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int, development_genes: int = 0):
         super().__init__(config, n_inputs, n_outputs, seed)
         _libraries()
         from .policy import architecture
 
+        self.n_genes = int(development_genes)
         self.arch = architecture(config, n_inputs, n_outputs)
         self.learner_seed = int(config.seed if config.seed is not None else seed)
         self.es, self.rng = self._new_strategy()
@@ -87,6 +113,8 @@ class CmaesLearner(Learner):
         from .policy import initial_vector
 
         x0 = initial_vector(self.arch, self.learner_seed, self.config.init)
+        if self.n_genes:  # the development coordinates, each in the middle of [0, 1]
+            x0 = np.concatenate([x0, np.full(self.n_genes, 0.5)])
         rng = np.random.RandomState(self.learner_seed % 2**32)
         opts = {
             "popsize": int(self.config.population),
@@ -101,8 +129,17 @@ class CmaesLearner(Learner):
 
     @property
     def dimension(self) -> int:
-        """Length of the parameter vector CMA-ES searches."""
+        """Length of the vector CMA-ES searches (the policy's parameters, then the development
+        coordinates)."""
         return int(self.es.N)
+
+    def _split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """Search vectors [P, N] -> the policies' parameters [P, D] and their development
+        genes [P, n] in [0, 1] (None without)."""
+        if not self.n_genes:
+            return x, None
+        d = x.shape[1] - self.n_genes
+        return x[:, :d], gene_map(x[:, d:])
 
     def ask(self) -> PolicyCandidates:
         from .policy import PolicyBatch
@@ -112,8 +149,9 @@ class CmaesLearner(Learner):
         if self._asked is None:
             with blas_threads(self.config.blas_threads):
                 self._asked = np.array(self.es.ask(), dtype=float)
-        return PolicyCandidates(PolicyBatch(self.arch, self._asked, self.config.device, self.config.dtype),
-                                open_loop=not self.arch["closed_loop"])
+        params, genes = self._split(self._asked)
+        return PolicyCandidates(PolicyBatch(self.arch, params, self.config.device, self.config.dtype),
+                                open_loop=not self.arch["closed_loop"], genes=genes)
 
     def tell(self, fitness: np.ndarray) -> None:
         if self._asked is None:
@@ -141,13 +179,17 @@ class CmaesLearner(Learner):
         return {"sigma": self._sigma}
 
     def best(self) -> dict:
-        params = self._best_params if self._best_params is not None else np.asarray(self.es.mean, dtype=float)
-        return {
+        x = self._best_params if self._best_params is not None else np.asarray(self.es.mean, dtype=float)
+        params, genes = self._split(x[None, :])
+        best = {
             "learner": "cmaes",
             "fitness": self._best_fitness,
-            "params": params.tolist(),
+            "params": params[0].tolist(),
             "architecture": dict(self.arch),
         }
+        if genes is not None:
+            best["development_genes"] = genes[0].tolist()
+        return best
 
     @classmethod
     def controller_from(cls, data: dict) -> PolicyCandidates:
@@ -155,15 +197,17 @@ class CmaesLearner(Learner):
         from .policy import PolicyBatch
 
         arch = data["architecture"]
+        genes = data.get("development_genes")
         return PolicyCandidates(PolicyBatch(arch, np.asarray([data["params"]], dtype=float)),
-                                open_loop=not arch.get("closed_loop", False))
+                                open_loop=not arch.get("closed_loop", False),
+                                genes=None if genes is None else np.array([genes], dtype=float))
 
     def state(self) -> dict:
         cma, _ = _libraries()
         from .cmastate import encode
 
         name, keys, pos, has_gauss, cached = self.rng.get_state()
-        return {
+        state = {
             "format": STATE_FORMAT,
             "cma_version": cma.__version__,
             "seed": self.learner_seed,
@@ -176,6 +220,9 @@ class CmaesLearner(Learner):
             "best_fitness": self._best_fitness,
             "best_params": None if self._best_params is None else self._best_params.tolist(),
         }
+        if self.n_genes:  # the search vectors (es, asked, best_params) end with their coordinates
+            state["development_genes"] = self.n_genes
+        return state
 
     def load_state(self, state: dict) -> None:
         cma, _ = _libraries()
@@ -183,6 +230,9 @@ class CmaesLearner(Learner):
 
         if state.get("format") != STATE_FORMAT:
             raise ValueError(f"not a CMA-ES learner state (format {state.get('format')!r}, expected {STATE_FORMAT})")
+        if state.get("development_genes", 0) != self.n_genes:
+            raise ValueError(f"CMA-ES state of {state.get('development_genes', 0)} development genes; this "
+                             f"learner has {self.n_genes}")
         if state["dimension"] != self.dimension or state["seed"] != self.learner_seed:
             raise ValueError(
                 f"CMA-ES state of dimension {state['dimension']} / seed {state['seed']} does not fit this "

@@ -17,6 +17,8 @@ __all__ = ["DartConfig", "DartSimulator"]
 
 @hookimpl
 def morphdev_register(registry):
+    # The class is the factory: the core reads its lifetime_growth (True: it takes growth
+    # plans, development=lifetime) from it without building a simulator.
     registry.add("simulator", "dart", DartSimulator, config=DartConfig)
 
 

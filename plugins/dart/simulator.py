@@ -20,7 +20,7 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
 
 from .config import DartConfig
 
@@ -61,6 +61,8 @@ class DartSimulator(Simulator):
     native_batch = False
     #: Same controls after a reset give the same fitness within this (not bitwise).
     deterministic = 1e-9
+    #: Growth joints follow a plan within the episode: their servo setpoints every control step.
+    lifetime_growth = True
 
     def __init__(self, config: DartConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or DartConfig(), episode or EpisodeConfig())
@@ -94,11 +96,12 @@ class DartSimulator(Simulator):
         self._last = (body, cb)
         return cb
 
-    def _reset(self, cb) -> None:
-        """Back to the start pose: positions, velocities, forces, commands, contacts, time."""
+    def _reset(self, cb, q0: np.ndarray | None = None) -> None:
+        """Back to the start pose (``q0``, default the body's ``cb.q0``): positions,
+        velocities, forces, commands, contacts, time."""
         robot = cb.robot
         n = robot.getNumDofs()
-        robot.setPositions(cb.q0)
+        robot.setPositions(cb.q0 if q0 is None else q0)
         robot.setVelocities(np.zeros(n))
         robot.resetAccelerations()
         robot.resetCommands()
@@ -114,18 +117,25 @@ class DartSimulator(Simulator):
         return np.asarray(cb.nodes[0].getWorldTransform().multiply(np.asarray(body.front, float)))
 
     def _episode(
-        self, body: Body, targets_at, on_control_step=None, on_physics_step=None, cb=None
+        self, body: Body, targets_at, on_control_step=None, on_physics_step=None, cb=None,
+        growth: GrowthPlan | None = None,
     ) -> tuple[np.ndarray, np.ndarray, bool]:
         """One episode; ``targets_at(k, obs)`` gives control step k's targets.
 
         ``on_control_step(cb)`` runs at the start pose and after every control step,
         ``on_physics_step(cb)`` after every physics step (recording hooks). Returns (front
         start, front end, unstable). Never raises on a blow-up. ``cb``: ``compiled(body)``,
-        when the caller already has it (a batch looks it up once).
+        when the caller already has it (a batch looks it up once). ``growth``: a one-episode
+        plan (its start, and its growth setpoints step by step).
         """
         if cb is None:
             cb = self.compiled(body)
-        self._reset(cb)
+        grow = None
+        if growth is None:
+            self._reset(cb)
+        else:
+            self._reset(cb, self._start_positions(cb, growth))
+            grow = np.asarray(growth.setpoints[0], dtype=float)
         robot, world = cb.robot, cb.world
         gain, vmax = self._servo_law(cb)
         if vmax is not None:
@@ -138,17 +148,23 @@ class DartSimulator(Simulator):
         start = self._front(cb, body)
         if on_control_step is not None:
             on_control_step(cb)
+        # The preroll (k = -1): its physics steps at zero targets, the growth joints at their
+        # start; then each control step's substeps.
+        pre = self.episode.preroll_steps
+        segments = [(-1, pre)] if pre else []
+        segments += [(k, self.episode.substeps) for k in range(self.episode.control_steps)]
         try:
-            for k in range(self.episode.control_steps):
+            for k, steps in segments:
                 q = robot.getPositions()
                 # Setpoints are clipped to the target range, inside the joint range (as
                 # MuJoCo's ctrlrange does): at a position limit DART's joint constraint
                 # replaces the servo by the stop, so a servo aimed past the limit would press
                 # on it with unbounded force.
-                setpoint[cb.control_dofs] = np.clip(
-                    targets_at(k, q[cb.control_dofs]), cb.control_lower, cb.control_upper
-                )
-                for _ in range(self.episode.substeps):
+                wanted = np.zeros(len(cb.control_dofs)) if k < 0 else targets_at(k, q[cb.control_dofs])
+                setpoint[cb.control_dofs] = np.clip(wanted, cb.control_lower, cb.control_upper)
+                if grow is not None:
+                    setpoint[cb.growth_dofs] = growth.start[0] if k < 0 else grow[k]
+                for _ in range(steps):
                     if release:
                         # A joint that came to rest on a position limit ends the step a
                         # rounding error (~1e-12) beyond it; DART then lets its stop replace
@@ -178,11 +194,26 @@ class DartSimulator(Simulator):
                         on_physics_step(cb)
                 if self._blown_up(q, robot.getVelocities()):
                     return start, np.full(3, np.nan), True
-                if on_control_step is not None:
+                if on_control_step is not None and k >= 0:
                     on_control_step(cb)
         except Exception:  # a solver failure counts as a blow-up, never as a crash
             return start, np.full(3, np.nan), True
         return start, self._front(cb, body), False
+
+    @staticmethod
+    def _start_positions(cb, growth: GrowthPlan) -> np.ndarray:
+        """The start positions [n_dofs] of a one-episode plan: the body's, with the plan's
+        root height and growth joints' start."""
+        q0 = cb.q0.copy()
+        q0[5] = growth.start_height[0]  # free joint: [rotation vector, translation]
+        q0[cb.growth_dofs] = growth.start[0]
+        return q0
+
+    def _check_growth(self, cb, growth: GrowthPlan, episodes: int) -> GrowthPlan:
+        shape = (episodes, self.episode.control_steps, len(cb.growth_dofs))
+        if growth.size != episodes or np.shape(growth.setpoints) != shape:
+            raise ValueError(f"growth setpoints must be {list(shape)}; got {list(np.shape(growth.setpoints))}")
+        return growth
 
     def _servo_law(self, cb) -> tuple[np.ndarray, np.ndarray | None]:
         """Per-dof gain (1/s) of the velocity command, and its velocity cap (None: no cap).
@@ -208,8 +239,10 @@ class DartSimulator(Simulator):
         return not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.max(np.abs(v)) < MAX_SPEED)
 
     # -- the Simulator interface ----------------------------------------------------------
-    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
-        """One episode per row of ``targets`` [P, control_steps, controls].
+    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1,
+                       growth: GrowthPlan | None = None) -> BatchResult:
+        """One episode per row of ``targets`` [P, control_steps, controls]; ``growth``: each
+        episode's own growth over its lifetime.
 
         ``threads > 1`` splits the rows over that many threads, each stepping its own world
         (dartpy releases the GIL inside ``World.step``); every episode starts from a reset,
@@ -218,11 +251,15 @@ class DartSimulator(Simulator):
         targets = np.asarray(targets, dtype=float)
         p = targets.shape[0]
         start, end, unstable = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p, dtype=bool)
+        if growth is not None:
+            self._check_growth(self.compiled(body), growth, p)
 
         def run(lane: "DartSimulator", rows: range) -> None:
             cb = lane.compiled(body)  # once per batch: hashing body.key() per episode showed in profiles
             for i in rows:
-                start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k], cb=cb)
+                one = None if growth is None else growth.part(i, i + 1)
+                start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k], cb=cb,
+                                                              growth=one)
 
         n = max(1, min(int(threads), p))
         if n == 1:
@@ -247,14 +284,20 @@ class DartSimulator(Simulator):
             self._pool, self._pool_size = ThreadPoolExecutor(n, thread_name_prefix="dart"), n
         return [self] + self._extra[: n - 1]
 
-    def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
-        """One closed-loop episode; the observation is the controlled joints' positions."""
-        s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float))
+    def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
+        """One closed-loop episode; the observation is the controlled joints' positions
+        (``growth``: the episode's own growth plan)."""
+        if growth is not None:
+            self._check_growth(self.compiled(body), growth, 1)
+        s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float), growth=growth)
         return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
 
-    def trajectory(self, body: Body, targets: np.ndarray) -> Trajectory:
-        """Every link's box-centre pose at the start and after each control step."""
+    def trajectory(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> Trajectory:
+        """Every link's box-centre pose at the start and after each control step (``growth``:
+        the episode's own growth plan)."""
         targets = np.asarray(targets, dtype=float)
+        if growth is not None:
+            self._check_growth(self.compiled(body), growth, 1)
         positions, quaternions, front = [], [], []
 
         def record(cb) -> None:
@@ -267,7 +310,7 @@ class DartSimulator(Simulator):
             quaternions.append(quat)
             front.append(self._front(cb, body))
 
-        self._episode(body, lambda k, obs: targets[k], on_control_step=record)
+        self._episode(body, lambda k, obs: targets[k], on_control_step=record, growth=growth)
         n_links = len(body.links)
         while len(positions) < self.episode.control_steps + 1:  # blown up: NaN from there on
             positions.append(np.full((n_links, 3), np.nan))

@@ -14,7 +14,7 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.evaluator import Evaluator, SimulatorSpec
-from morphdev.simulator import BatchResult
+from morphdev.simulator import BatchResult, GrowthPlan
 
 from .config import BatchedConfig, resolve_workers
 
@@ -27,11 +27,13 @@ class BatchedEvaluator(Evaluator):
         self.threads = resolve_workers(config.workers)
         self._warned = False
 
-    def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
+    def simulate(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
         sim = self.local_simulator()
         if not sim.native_batch and self.threads > 1 and not self._warned:
             warnings.warn(
                 f"evaluator=batched: sim={self.spec.name} has no native batch, so its episodes run "
                 f"on one core; evaluator=pool uses {self.threads}", stacklevel=2)
             self._warned = True
+        if growth is not None:
+            return sim.simulate_batch(body, targets, threads=self.threads, growth=growth)
         return sim.simulate_batch(body, targets, threads=self.threads)

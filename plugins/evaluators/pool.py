@@ -47,7 +47,7 @@ import numpy as np
 from morphdev.body import Body
 from morphdev.evaluator import Evaluator, SimulatorSpec
 from morphdev.exits import Stopped
-from morphdev.simulator import BatchResult
+from morphdev.simulator import BatchResult, GrowthPlan
 
 from .config import PoolConfig, resolve_workers
 from .slices import WorkerFailed, arrays_to_result, dispatch_chunks
@@ -144,6 +144,7 @@ class PoolEvaluator(Evaluator):
 
     def __init__(self, config: PoolConfig, spec: SimulatorSpec):
         super().__init__(config, spec)
+        self._growth: GrowthPlan | None = None  # the generation's growth plan, sliced per chunk
         self.workers = resolve_workers(config.workers)
         self._ctx = get_context(config.start_method)
         self._spec = dataclasses.asdict(spec)
@@ -253,9 +254,11 @@ class PoolEvaluator(Evaluator):
         _stop(self._pool)
 
     # -- one generation ---------------------------------------------------------------
-    def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
-        """Chunks of ``targets`` to whichever worker is free; retry a dead worker's chunk."""
+    def simulate(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
+        """Chunks of ``targets`` (and of ``growth``, each chunk's episodes' growth plans) to
+        whichever worker is free; retry a dead worker's chunk."""
         targets = np.ascontiguousarray(targets, dtype=np.float64)
+        self._growth = growth
         chunks = dispatch_chunks(len(targets), self.workers)
         started = min(self.workers, len(chunks))
         self._ensure_started(started)
@@ -304,12 +307,13 @@ class PoolEvaluator(Evaluator):
         """Send chunk ``c`` to worker ``i`` and start its clock."""
         a, b = chunks[c]
         running[i] = c
-        self._send(i, body, targets[a:b])
+        growth = None if self._growth is None else self._growth.part(a, b).arrays()
+        self._send(i, body, targets[a:b], growth)
         deadline[i] = time.monotonic() + self.config.timeout
 
-    def _send(self, i: int, body: Body, part: np.ndarray) -> None:
+    def _send(self, i: int, body: Body, part: np.ndarray, growth: tuple | None = None) -> None:
         try:
-            self._pool[i].conn.send(("run", body, part))
+            self._pool[i].conn.send(("run", body, part) if growth is None else ("run", body, part, growth))
         except (OSError, ValueError):
             pass  # a dead worker: its sentinel or EOF reports it in the wait loop
 

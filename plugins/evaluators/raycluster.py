@@ -63,8 +63,13 @@ class SimulatorActor:
         return {"pid": os.getpid(), "host": socket.gethostname(), "node": context.get_node_id(),
                 "ip": ray.util.get_node_ip_address()}
 
-    def simulate(self, body: Body, targets: np.ndarray):
-        return result_to_arrays(self.sim.simulate_batch(body, np.asarray(targets), threads=1))
+    def simulate(self, body: Body, targets: np.ndarray, growth: tuple | None = None):
+        if growth is None:
+            return result_to_arrays(self.sim.simulate_batch(body, np.asarray(targets), threads=1))
+        from morphdev.simulator import GrowthPlan
+
+        plan = GrowthPlan.from_arrays(growth)
+        return result_to_arrays(self.sim.simulate_batch(body, np.asarray(targets), threads=1, growth=plan))
 
 
 class RayEvaluator(Evaluator):
@@ -180,7 +185,7 @@ class RayEvaluator(Evaluator):
         return live[i % len(live)]
 
     # -- one generation ---------------------------------------------------------------
-    def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
+    def simulate(self, body: Body, targets: np.ndarray, growth=None) -> BatchResult:
         ray = self._ray
         self._ensure_started()
         targets = np.ascontiguousarray(targets, dtype=np.float64)
@@ -189,7 +194,9 @@ class RayEvaluator(Evaluator):
 
         def submit(actor: int, s: int):
             a, b = slices[s]
-            return self._actors[actor].simulate.remote(body_ref, targets[a:b])
+            if growth is None:
+                return self._actors[actor].simulate.remote(body_ref, targets[a:b])
+            return self._actors[actor].simulate.remote(body_ref, targets[a:b], growth.part(a, b).arrays())
 
         owner = list(range(len(slices)))  # the actor running each slice
         refs = [submit(s, s) for s in range(len(slices))]

@@ -8,7 +8,7 @@ import numpy as np
 from morphdev.body import Body
 from morphdev.config import bounded
 from morphdev.evaluator import Evaluator
-from morphdev.simulator import BatchResult
+from morphdev.simulator import BatchResult, GrowthPlan
 
 
 @dataclass
@@ -19,5 +19,7 @@ class SerialConfig:
 class SerialEvaluator(Evaluator):
     """The reference path every faster evaluator must agree with."""
 
-    def simulate(self, body: Body, targets: np.ndarray) -> BatchResult:
+    def simulate(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
+        if growth is not None:
+            return self.local_simulator().simulate_batch(body, targets, threads=1, growth=growth)
         return self.local_simulator().simulate_batch(body, targets, threads=1)

@@ -5,6 +5,7 @@ The protocol over the worker's pipe (each message a tuple of plain data and nump
 
     worker -> main   ("ready", pid)                     once the simulator is built
     main -> worker   ("run", body, targets[S, K, A])    one chunk of a generation's episodes
+    main -> worker   ("run", body, targets, growth)     ... with their growth plan (GrowthPlan.arrays())
     worker -> main   ("ok", (front_start, front_end, unstable))
     worker -> main   ("error", traceback text)          the simulator raised
     main -> worker   ("stop",)                          or EOF: leave the loop, exit
@@ -32,6 +33,7 @@ def serve(conn: Connection, spec: dict) -> None:
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     _exit_with_parent()
     from morphdev.evaluator import SimulatorSpec
+    from morphdev.simulator import GrowthPlan
 
     from .slices import result_to_arrays
 
@@ -50,9 +52,13 @@ def serve(conn: Connection, spec: dict) -> None:
                 break
             if msg[0] != "run":
                 break
-            _, body, targets = msg
+            body, targets = msg[1], msg[2]
             try:
-                reply = ("ok", result_to_arrays(sim.simulate_batch(body, targets, threads=1)))
+                if len(msg) > 3:
+                    result = sim.simulate_batch(body, targets, threads=1, growth=GrowthPlan.from_arrays(msg[3]))
+                else:
+                    result = sim.simulate_batch(body, targets, threads=1)
+                reply = ("ok", result_to_arrays(result))
             except Exception:
                 reply = ("error", traceback.format_exc())
             if not _send(conn, reply):

@@ -1,5 +1,5 @@
 """Growth schedules: ``none`` (the reference), ``linear`` (the paper's leg growth), and
-``step``, ``sigmoid``, ``onset``. A schedule gives the stage; what grows is the morphology's
+``step``, ``sigmoid``, ``onset``, ``constant``. A schedule gives the stage; what grows is the morphology's
 business (the legged family: leg length, or range of motion / torque with ``morph.grows``)."""
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from pathlib import Path
 
 from morphdev import hookimpl
 
+from .constant import ConstantConfig, ConstantGrowth
 from .linear import LinearConfig, LinearGrowth
 from .none import NoGrowth, NoGrowthConfig
 from .onset import OnsetConfig, OnsetGrowth
@@ -21,6 +22,7 @@ def morphdev_register(registry):
     registry.add("growth", "step", StepGrowth, config=StepConfig)
     registry.add("growth", "sigmoid", SigmoidGrowth, config=SigmoidConfig)
     registry.add("growth", "onset", OnsetGrowth, config=OnsetConfig)
+    registry.add("growth", "constant", ConstantGrowth, config=ConstantConfig)
 
 
 @hookimpl

@@ -22,6 +22,8 @@ def mujoco_simulator(config: MujocoConfig | None = None, episode=None):
 
 # Evaluators may ask the factory before building: the batch path is native (mujoco.rollout).
 mujoco_simulator.native_batch = True
+# ... and the core whether it moves growth joints within an episode (development=lifetime).
+mujoco_simulator.lifetime_growth = True
 # ... and python -m morphdev.export which formats it writes.
 mujoco_simulator.export_formats = EXPORT_FORMATS
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
 
 from .compile import SETTABLE, Compiled, compile_body, pose
 from .config import EXPORT_FORMATS, MujocoConfig
@@ -56,6 +56,8 @@ class MujocoSimulator(Simulator):
     """
 
     native_batch = True
+    #: Growth joints follow a plan within the episode: their actuators' controls per step.
+    lifetime_growth = True
     deterministic = "bitwise"  # same controls, same bits (any path, any thread count)
     #: The V-REP servo's motor closes c / (1 + c) of its velocity error per step
     #: (c = vrep_stiffness, 3: 3/4), so the second step after a torque-limited start is
@@ -64,6 +66,10 @@ class MujocoSimulator(Simulator):
     #: The growth joints' motor (vrep_growth_stiffness 10) gives way 1.3 mm under the
     #: standing robot's weight; a stiffer one chatters at its 50 N cap while walking.
     servo_sag_prismatic_tol = 0.002
+    #: The same motor gives way up to 2.95 mm under the trotting robot at a fixed stage 1,
+    #: so a leg ramping from stage 0 to 1 under the trot (the suite's ramp check) falls up to
+    #: 3.05 mm behind its setpoint; pybullet's and DART's velocity constraints 1.1 mm.
+    growth_ramp_tol = 0.004
     #: Compiled structures kept, least recently used dropped (growth changes no structure).
     cache_size = 8
     #: What :meth:`export` writes (format -> file suffix).
@@ -109,11 +115,20 @@ class MujocoSimulator(Simulator):
             datas.append(mujoco.MjData(compiled.model))
         return compiled, datas
 
-    def reset_data(self, c: Compiled, d: mujoco.MjData) -> None:
-        """The start state of every episode: root raised, growth joints extended."""
+    def reset_data(self, c: Compiled, d: mujoco.MjData, growth: GrowthPlan | None = None, index: int = 0) -> None:
+        """The start state of every episode: root raised, growth joints extended (episode
+        ``index`` of ``growth``'s own start, if a plan is given)."""
         mujoco.mj_resetData(c.model, d)
-        d.qpos[:] = c.initial_qpos
+        d.qpos[:] = c.initial_qpos if growth is None else self._start_qpos(c, growth)[index]
         d.ctrl[:] = c.initial_ctrl
+
+    def _start_qpos(self, c: Compiled, growth: GrowthPlan) -> np.ndarray:
+        """Each episode's start configuration [P, nq]: the body's, with the plan's root height
+        and growth joints' start."""
+        qpos = np.tile(c.initial_qpos, (growth.size, 1))
+        qpos[:, c.root_qpos + 2] = growth.start_height
+        qpos[:, c.growth_qpos] = growth.start
+        return qpos
 
     def _front(self, c: Compiled, d: mujoco.MjData, qpos: np.ndarray) -> np.ndarray:
         """World position of the front site at configuration ``qpos`` (MuJoCo's kinematics)."""
@@ -121,15 +136,37 @@ class MujocoSimulator(Simulator):
         mujoco.mj_kinematics(c.model, d)
         return d.site_xpos[c.front_site].copy()
 
-    def _controls(self, c: Compiled, targets: np.ndarray) -> np.ndarray:
-        """Per-physics-step ctrl [P, K * substeps, nu]: targets held, growth joints at their setpoints."""
+    def _controls(self, c: Compiled, targets: np.ndarray, growth: GrowthPlan | None = None) -> np.ndarray:
+        """Per-physics-step ctrl [P, preroll + K * substeps, nu]: the preroll's steps at zero
+        targets (growth joints at their start), then the targets held, growth joints at their
+        setpoints (the plan's, step by step, if one is given)."""
         p, k, a = targets.shape
         if a != c.n_controls:
             raise ValueError(f"targets have {a} controls; the body has {c.n_controls}")
         ctrl = np.empty((p, k, c.model.nu))
         ctrl[:, :, :a] = targets
         ctrl[:, :, a:] = c.initial_ctrl[a:]
-        return np.repeat(ctrl, self.episode.substeps, axis=1)
+        if growth is not None:
+            ctrl[:, :, a : a + len(c.growth_qpos)] = self._check_growth(c, growth, p).setpoints
+        steps = np.repeat(ctrl, self.episode.substeps, axis=1)
+        if not self.episode.preroll_steps:
+            return steps
+        return np.concatenate([np.repeat(self._preroll_ctrl(c, growth, p)[:, None], self.episode.preroll_steps,
+                                         axis=1), steps], axis=1)
+
+    def _preroll_ctrl(self, c: Compiled, growth: GrowthPlan | None, episodes: int) -> np.ndarray:
+        """The ctrl [P, nu] of the preroll: controlled targets 0, growth joints at their start."""
+        ctrl = np.tile(c.initial_ctrl, (episodes, 1))
+        if growth is not None:
+            a = c.n_controls
+            ctrl[:, a : a + len(c.growth_qpos)] = growth.start
+        return ctrl
+
+    def _check_growth(self, c: Compiled, growth: GrowthPlan, episodes: int) -> GrowthPlan:
+        shape = (episodes, self.episode.control_steps, len(c.growth_qpos))
+        if np.shape(growth.setpoints) != shape:
+            raise ValueError(f"growth setpoints must be {list(shape)}; got {list(np.shape(growth.setpoints))}")
+        return growth
 
     def _check_targets(self, targets: np.ndarray) -> np.ndarray:
         targets = np.ascontiguousarray(targets, dtype=np.float64)
@@ -141,8 +178,10 @@ class MujocoSimulator(Simulator):
 
     # -- the batch paths ------------------------------------------------------------------
 
-    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
-        """Episodes for targets [P, control_steps, controls] on ``threads`` native threads."""
+    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1,
+                       growth: GrowthPlan | None = None) -> BatchResult:
+        """Episodes for targets [P, control_steps, controls] on ``threads`` native threads;
+        ``growth``: each episode's own growth over its lifetime."""
         targets = self._check_targets(targets)
         threads = max(1, int(threads))
         if len(targets) == 0:
@@ -150,25 +189,29 @@ class MujocoSimulator(Simulator):
             return BatchResult(front_start=empty, front_end=empty.copy(), unstable=np.empty(0, dtype=bool))
         path = self.config.batch_path
         if path == "rollout":
-            qpos_end, ok = self._run_rollout(body, targets, threads)
+            qpos_end, ok = self._run_rollout(body, targets, threads, growth)
         elif path == "batch":
-            qpos_end, ok = self._run_batch(body, targets, threads)
+            qpos_end, ok = self._run_batch(body, targets, threads, growth)
         else:
-            qpos_end, ok = self._run_python(body, targets)
-        return self._result(body, qpos_end, ok)
+            qpos_end, ok = self._run_python(body, targets, growth)
+        return self._result(body, qpos_end, ok, growth)
 
-    def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray) -> BatchResult:
+    def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p = len(qpos_end)
-        start = self._front(c, d, c.initial_qpos)
+        if growth is None:
+            start = np.tile(self._front(c, d, c.initial_qpos), (p, 1))
+        else:
+            start = np.array([self._front(c, d, q) for q in self._start_qpos(c, growth)])
         ok = ok & np.all(np.isfinite(qpos_end), axis=1)
         end = np.full((p, 3), np.nan)
         for i in np.flatnonzero(ok):
             end[i] = self._front(c, d, qpos_end[i])
-        return BatchResult(front_start=np.tile(start, (p, 1)), front_end=end, unstable=~ok)
+        return BatchResult(front_start=start, front_end=end, unstable=~ok)
 
-    def _run_rollout(self, body: Body, targets: np.ndarray, threads: int) -> tuple[np.ndarray, np.ndarray]:
+    def _run_rollout(self, body: Body, targets: np.ndarray, threads: int,
+                     growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
         c, datas = self._datas(body, threads)
         m = c.model
         d = datas[0]
@@ -176,10 +219,13 @@ class MujocoSimulator(Simulator):
         init = np.empty(mujoco.mj_stateSize(m, _FULL))
         mujoco.mj_getState(m, d, init, _FULL)
         p = len(targets)
-        control = self._controls(c, targets)
+        control = self._controls(c, targets, growth)
+        initial = np.tile(init, (p, 1))
+        if growth is not None:  # full physics state: [time, qpos, qvel, ...]
+            initial[:, 1 : 1 + m.nq] = self._start_qpos(c, growth)
         pool = self._pool(threads)
         state, _ = pool.rollout(
-            m, datas[:threads], np.tile(init, (p, 1)), control,
+            m, datas[:threads], initial, control,
             control_spec=_CTRL, initial_warmstart=np.zeros((p, m.nv)),
         )
         # State layout: [time, qpos, qvel, ...]; a diverged rollout repeats its last state.
@@ -187,8 +233,8 @@ class MujocoSimulator(Simulator):
         qpos = state[:, :, 1 : 1 + m.nq]
         ok = np.all(np.diff(time, axis=1) > 0, axis=1) & (time[:, 0] > 0)
         # The height is checked after each control step, as the other paths do.
-        sub = self.episode.substeps
-        ok &= np.all(qpos[:, sub - 1 :: sub, c.root_qpos + 2] < self.config.max_height, axis=1)
+        sub, pre = self.episode.substeps, self.episode.preroll_steps
+        ok &= np.all(qpos[:, pre + sub - 1 :: sub, c.root_qpos + 2] < self.config.max_height, axis=1)
         return qpos[:, -1].copy(), ok
 
     def _pool(self, threads: int) -> mujoco.rollout.Rollout:
@@ -199,7 +245,8 @@ class MujocoSimulator(Simulator):
             self._pools[threads] = pool
         return pool
 
-    def _run_batch(self, body: Body, targets: np.ndarray, threads: int) -> tuple[np.ndarray, np.ndarray]:
+    def _run_batch(self, body: Body, targets: np.ndarray, threads: int,
+                   growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
         from mujoco import batch as mjbatch
 
         c = self.compiled(body)
@@ -207,13 +254,24 @@ class MujocoSimulator(Simulator):
         b = mjbatch.Batch(c.model, nsim=p, nthread=threads)
         b.reset(stage=mujoco.mjtStage.mjSTAGE_NONE)
         qpos, ctrl = b.bind("qpos"), b.bind("ctrl")
-        qpos[:] = c.initial_qpos
+        qpos[:] = c.initial_qpos if growth is None else self._start_qpos(c, growth)
         ctrl[:] = c.initial_ctrl
         ok = np.ones(p, dtype=bool)
         top = np.zeros(p)
         root_z = c.root_qpos + 2
+        g = len(c.growth_qpos)
+        if growth is not None:
+            self._check_growth(c, growth, p)
+        if self.episode.preroll_steps:
+            ctrl[:] = self._preroll_ctrl(c, growth, p)
+            try:
+                b.step(nstep=self.episode.preroll_steps)
+            except mjbatch.SimulationError as err:
+                ok[err.ids] = False
         for step in range(k):
             ctrl[:, :a] = targets[:, step]
+            if growth is not None:
+                ctrl[:, a : a + g] = growth.setpoints[:, step]
             try:
                 b.step(nstep=self.episode.substeps)
             except mjbatch.SimulationError as err:  # MuJoCo raised in some episodes
@@ -223,27 +281,39 @@ class MujocoSimulator(Simulator):
         ok &= top < self.config.max_height
         return qpos.copy(), ok
 
-    def _run_python(self, body: Body, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _run_python(self, body: Body, targets: np.ndarray,
+                    growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p, k, a = targets.shape
         out = np.empty((p, c.model.nq))
         ok = np.ones(p, dtype=bool)
         for i in range(p):
-            out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step])
+            one = None if growth is None else growth.part(i, i + 1)
+            out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step], growth=one)
         return out, ok
 
-    def _episode(self, c: Compiled, d: mujoco.MjData, policy: Policy, record=None) -> tuple[np.ndarray, bool]:
-        """One episode in Python; ``record(d)`` is called at the start and after each step."""
+    def _episode(self, c: Compiled, d: mujoco.MjData, policy: Policy, record=None,
+                 growth: GrowthPlan | None = None) -> tuple[np.ndarray, bool]:
+        """One episode in Python; ``record(d)`` is called at the start and after each step;
+        ``growth`` is a one-episode plan."""
         m = c.model
-        self.reset_data(c, d)
+        if growth is not None:
+            self._check_growth(c, growth, 1)
+        self.reset_data(c, d, growth)
         a = c.n_controls
+        g = len(c.growth_qpos)
         top = -np.inf
         root_z = c.root_qpos + 2
         if record is not None:
             record(d)
+        if self.episode.preroll_steps:
+            d.ctrl[:] = self._preroll_ctrl(c, growth, 1)[0]
+            mujoco.mj_step(m, d, nstep=self.episode.preroll_steps)
         for step in range(self.episode.control_steps):
             d.ctrl[:a] = policy(step, d.qpos[c.control_qpos].copy())
+            if growth is not None:
+                d.ctrl[a : a + g] = growth.setpoints[0, step]
             mujoco.mj_step(m, d, nstep=self.episode.substeps)
             top = max(top, d.qpos[root_z])
             if record is not None:
@@ -253,8 +323,9 @@ class MujocoSimulator(Simulator):
 
     # -- trajectories and closed loop -----------------------------------------------------
 
-    def trajectory(self, body: Body, targets: np.ndarray) -> Trajectory:
-        """Box-centre positions and (w, x, y, z) orientations of every link at each step."""
+    def trajectory(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> Trajectory:
+        """Box-centre positions and (w, x, y, z) orientations of every link at each step
+        (``growth``: the episode's own growth plan)."""
         targets = self._check_targets(np.asarray(targets)[None])[0]
         c, datas = self._datas(body, 1)
         d = datas[0]
@@ -268,7 +339,7 @@ class MujocoSimulator(Simulator):
             quat.append(d.xquat[c.link_bodies].copy())
             front.append(d.site_xpos[c.front_site].copy())
 
-        self._episode(c, d, lambda step, obs: targets[step], record)
+        self._episode(c, d, lambda step, obs: targets[step], record, growth)
         return Trajectory(
             link_names=[link.name for link in body.links],
             times=np.arange(len(pos)) * self.episode.control_dt,
@@ -277,7 +348,7 @@ class MujocoSimulator(Simulator):
             front=np.array(front),
         )
 
-    def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
+    def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
         """One closed-loop episode: ``policy(k, controlled joint positions) -> targets``."""
         c, datas = self._datas(body, 1)
 
@@ -285,11 +356,12 @@ class MujocoSimulator(Simulator):
             out = np.asarray(policy(step, obs), dtype=np.float64).reshape(c.n_controls)
             return out
 
-        qpos_end, ok = self._episode(c, datas[0], safe)
-        return self._result(body, qpos_end[None], np.array([ok]))
+        qpos_end, ok = self._episode(c, datas[0], safe, growth=growth)
+        return self._result(body, qpos_end[None], np.array([ok]), growth)
 
     def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
-        """One episode recording ``joint_name``'s position and servo force every physics step."""
+        """One episode recording ``joint_name``'s position and servo force every physics step
+        (the preroll's steps first, at zero targets)."""
         targets = self._check_targets(np.asarray(targets)[None])[0]
         c, datas = self._datas(body, 1)
         m, d = c.model, datas[0]
@@ -298,12 +370,13 @@ class MujocoSimulator(Simulator):
         if jid < 0 or aid < 0:
             raise KeyError(f"{joint_name}: no such actuated joint in {body.name}")
         adr, dof = m.jnt_qposadr[jid], m.jnt_dofadr[jid]
-        n = self.episode.physics_steps
+        pre = self.episode.preroll_steps
+        n = pre + self.episode.physics_steps
         times, positions, efforts = np.empty(n), np.empty(n), np.empty(n)
         self.reset_data(c, d)
         a = c.n_controls
         for i in range(n):
-            d.ctrl[:a] = targets[i // self.episode.substeps]
+            d.ctrl[:a] = 0.0 if i < pre else targets[(i - pre) // self.episode.substeps]
             mujoco.mj_step(m, d)
             # qfrc_actuator (every actuator on the joint, after the joint's actfrcrange) was
             # computed in this step, from the state before integration.

@@ -85,6 +85,12 @@ class MultineatConfig:
                            help="numpy: compiled arrays (tested equal to MultiNEAT's); multineat: its own NeuralNetwork")
     params: dict[str, Any] = bounded({}, help="any other MultiNEAT.Parameters field by its MultiNEAT name (overrides the authors' table)")
     seed: Optional[int] = bounded(None, ge=0, help="learner seed; null: the run's seed")
+    development_mutation_rate: float = bounded(
+        0.5, **PROB, help="development genes (development=evolved), MultiNEAT genome traits: each gene's "
+        "probability of a perturbation when MultiNEAT mutates a baby's genome traits")
+    development_mutation_max_power: float = bounded(
+        0.1, gt=0.0, le=1.0, help="largest change of a development gene's perturbation (uniform in +-power, "
+        "in stages; the gene is clamped to [0, 1])")
 
     def check(self, prefix: str) -> None:
         if self.max_species < self.min_species:

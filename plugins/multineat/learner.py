@@ -13,6 +13,13 @@ the run instead, the seed and every fitness vector told so far, and
 :meth:`MultineatLearner.load_state` replays them through a fresh population (MultiNEAT is
 deterministic for a seed and a fitness sequence); a digest of the population's genomes
 checks that the replay arrived at the saved population.
+
+Development genes (``development_genes=n``, e.g. ``development=evolved``) are MultiNEAT genome
+traits (``Parameters.SetGenomeTraitParameters``): n float traits in [0, 1] that MultiNEAT
+itself draws for the first population (uniform), inherits in its crossover and mutates, with
+the population's own generator, so the replay reproduces them too; as ``Genome.Serialize``
+leaves trait values out, the digest adds them (only then: a run without development genes
+has the digest it had before). See docs/learners.md.
 """
 from __future__ import annotations
 
@@ -29,6 +36,8 @@ from .config import PARAMETERS
 from .network import CompiledNetwork, genome_data
 
 STATE_FORMAT = "morphdev.multineat/1"
+#: The MultiNEAT genome trait of development gene i.
+TRAIT = "development_{:03d}"
 
 
 def import_multineat():
@@ -57,11 +66,13 @@ def _version() -> str:
 
 
 class GenomeCandidates(Candidates):
-    """A generation's networks, as plain-data genomes compiled to numpy (or MultiNEAT nets)."""
+    """A generation's networks, as plain-data genomes compiled to numpy (or MultiNEAT nets);
+    ``genes``: their development genes [P, n], or None."""
 
     def __init__(self, genomes: list[dict], activations: int, native: list[Any] | None = None,
-                 open_loop: bool = True):
+                 open_loop: bool = True, genes: np.ndarray | None = None):
         self.open_loop = open_loop
+        self.genes = genes
         self.genomes = genomes
         self.activations = activations
         self.networks = [CompiledNetwork(g) for g in genomes]
@@ -115,14 +126,22 @@ class MultineatLearner(Learner):
     of these, an input like the others to the network's activation), no hidden neurons, ``n_outputs`` unsigned
     sigmoid outputs, weights uniform in [-weight_range, weight_range]; the Population's RNG
     is seeded with the run's seed.
+
+    With ``development_genes=n`` every genome carries n development genes in [0, 1], MultiNEAT
+    genome traits (:data:`TRAIT` names them): see the module docstring.
     """
 
     #: Per-generation columns of history.csv (see :meth:`history_values`).
     history_columns = ("species", "compat_threshold", "species_removed")
+    #: This learner evolves development genes (:class:`morphdev.learner.Learner`).
+    development_genes = True
 
-    def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
+    def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int, development_genes: int = 0):
         super().__init__(config, n_inputs, n_outputs, seed)
         self.neat = import_multineat()
+        self.n_genes = int(development_genes)
+        # MultiNEAT keeps traits in a std::map, visited in name order: zero-padded, that is gene order.
+        self.traits = [TRAIT.format(i) for i in range(self.n_genes)]
         self.learner_seed = int(config.seed if config.seed is not None else seed)
         self.parameters = self._parameters()
         self.population = self._new_population()
@@ -143,7 +162,24 @@ class MultineatLearner(Learner):
             if not hasattr(p, field):
                 raise ConfigError(f"learner.params.{field}: not a MultiNEAT.Parameters field")
             setattr(p, field, value)
+        for name in self.traits:
+            p.SetGenomeTraitParameters(name, self._trait())
         return p
+
+    def _trait(self) -> dict:
+        """A development gene as a MultiNEAT genome trait: a float in [0, 1], mutated with
+        probability ``development_mutation_rate`` by a uniform step of at most
+        ``development_mutation_max_power`` (clamped; never replaced by a fresh draw), and no part
+        of the compatibility distance (species are formed by the networks alone)."""
+        return {"type": "float", "importance_coeff": 0.0,
+                "mutation_prob": float(self.config.development_mutation_rate),
+                "details": {"min": 0.0, "max": 1.0, "mut_power": float(self.config.development_mutation_max_power),
+                            "mut_replace_prob": 0.0}}
+
+    def _genes(self, genome) -> list[float]:
+        """A genome's development genes, in gene order."""
+        traits = genome.GetGenomeTraits()
+        return [float(traits[name]) for name in self.traits]
 
     def _new_population(self):
         neat = self.neat
@@ -159,8 +195,10 @@ class MultineatLearner(Learner):
             self._asked = self._genomes()
         # copies: the population's own genomes are freed by the next Epoch()
         native = [self.neat.Genome(g) for g in self._asked] if self.config.network == "multineat" else None
+        genes = (np.array([self._genes(g) for g in self._asked], dtype=float).reshape(-1, self.n_genes)
+                 if self.n_genes else None)
         return GenomeCandidates([genome_data(g) for g in self._asked], int(self.config.activations), native,
-                                open_loop=not self.config.closed_loop)
+                                open_loop=not self.config.closed_loop, genes=genes)
 
     def tell(self, fitness: np.ndarray) -> None:
         if self._asked is None:
@@ -177,6 +215,8 @@ class MultineatLearner(Learner):
         if np.isfinite(fit[best]) and (self._best is None or fit[best] > self._best["fitness"]):
             self._best = {"fitness": fit[best], "genome": genome_data(genomes[best]),
                           "multineat": genomes[best].Serialize(), "generation": self.generation}
+            if self.n_genes:
+                self._best["development_genes"] = self._genes(genomes[best])
         for g, f in zip(genomes, fit):
             g.SetFitness(f + offset)
             g.SetEvaluated()
@@ -203,9 +243,11 @@ class MultineatLearner(Learner):
         if self._best is None:
             g = self._genomes()[0]
             best = {"fitness": None, "genome": genome_data(g), "multineat": g.Serialize(), "generation": None}
+            if self.n_genes:
+                best["development_genes"] = self._genes(g)
         else:
             best = self._best
-        return {
+        data = {
             "learner": "multineat",
             "fitness": best["fitness"],
             "generation": best["generation"],
@@ -214,26 +256,35 @@ class MultineatLearner(Learner):
             "activations": int(self.config.activations),
             "closed_loop": bool(self.config.closed_loop),
             "genome": best["genome"],
-            "multineat_genome": best["multineat"],
+            "multineat_genome": best["multineat"],  # without the genome traits: Serialize leaves them out
         }
+        if self.n_genes:
+            data["development_genes"] = list(best["development_genes"])
+        return data
 
     @classmethod
     def controller_from(cls, data: dict) -> GenomeCandidates:
-        """The best network from plain data, evaluated with numpy (MultiNEAT not needed)."""
+        """The best network from plain data, evaluated with numpy (MultiNEAT not needed); with
+        its development genes (``development_genes``) if it has some."""
+        genes = data.get("development_genes")
         return GenomeCandidates([data["genome"]], int(data.get("activations", 2)),
-                                open_loop=not data.get("closed_loop", False))
+                                open_loop=not data.get("closed_loop", False),
+                                genes=None if genes is None else np.array([genes], dtype=float))
 
     def digest(self) -> str:
-        """A hash of the population's genomes (MultiNEAT's own serialization)."""
+        """A hash of the population's genomes (MultiNEAT's own serialization, then with
+        development genes their values, which the serialization leaves out)."""
         h = hashlib.sha256()
         for g in self._genomes():
             h.update(g.Serialize().encode())
+            if self.n_genes:
+                h.update(" ".join(v.hex() for v in self._genes(g)).encode())
         return h.hexdigest()
 
     def state(self) -> dict:
         if self._asked is not None:
             raise RuntimeError("MultiNEAT learner state between ask() and tell(): save after tell()")
-        return {
+        state = {
             "format": STATE_FORMAT,
             "multineat_version": _version(),
             "seed": self.learner_seed,
@@ -241,12 +292,18 @@ class MultineatLearner(Learner):
             "told": [list(f) for f in self.told],
             "digest": self.digest(),
         }
+        if self.n_genes:  # the genes themselves come back with the replay (genome traits)
+            state["development_genes"] = self.n_genes
+        return state
 
     def load_state(self, state: dict) -> None:
         if state.get("format") != STATE_FORMAT:
             raise ValueError(f"not a MultiNEAT learner state (format {state.get('format')!r}, expected {STATE_FORMAT})")
         if state["seed"] != self.learner_seed:
             raise ValueError(f"MultiNEAT state of seed {state['seed']}; this learner has seed {self.learner_seed}")
+        if state.get("development_genes", 0) != self.n_genes:
+            raise ValueError(f"MultiNEAT state of {state.get('development_genes', 0)} development genes per genome; "
+                             f"this learner has {self.n_genes}")
         self.population = self._new_population()
         self.generation, self.told, self._asked, self._best, self._columns = 0, [], None, None, None
         for fit in state["told"]:

@@ -66,6 +66,11 @@ class NeatConfig:
     bias_mutate_rate: float = bounded(0.0, **PROB, help="node bias mutation; 0: biases stay 0 (MultiNEAT's biases never reach its outputs)")
     bias_mutate_power: float = bounded(0.5, ge=0.0, help="Gaussian std of a bias perturbation")
     bias_max: float = bounded(10.0, gt=0.0, help="biases clamped to [-max, max]")
+    # --- development genes (a development that evolves some: development=evolved) ----------
+    development_mutate_rate: float = bounded(
+        0.2, **PROB, help="per development gene and child: probability of a Gaussian perturbation (development=evolved)")
+    development_mutate_power: float = bounded(
+        0.1, ge=0.0, help="Gaussian std of a development gene's perturbation, in stages; the gene is clipped to [0, 1]")
 
     def check(self, prefix: str) -> None:
         if self.max_species < self.min_species:

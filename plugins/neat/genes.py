@@ -128,10 +128,52 @@ class ConnectionGene(DefaultConnectionGene):
 
 
 class Genome(DefaultGenome):
-    """``DefaultGenome`` whose genes are :class:`NodeGene` and :class:`ConnectionGene`."""
+    """``DefaultGenome`` whose genes are :class:`NodeGene` and :class:`ConnectionGene`, and
+    which carries ``development``: the genome's development genes, a list of
+    ``config.development_genes`` values in [0, 1] (empty when the run evolves none).
+
+    The development genes draw from the global ``random`` after the library's own draws of
+    each operation, and only when the config has some: without them a run draws exactly what
+    neat-python draws. New genome: each gene uniform in [0, 1]. Crossover: gene by gene from
+    either parent, as a node gene's attributes (one draw each, above 0.5 the fitter parent's,
+    neat-python's rule for which parent is the fitter). Mutation: each gene with probability
+    ``development_mutate_rate`` perturbed by a Gaussian of std ``development_mutate_power``,
+    then clipped to [0, 1]. They are no part of the compatibility distance: species are
+    formed by the networks alone.
+    """
+
+    def __init__(self, key):
+        super().__init__(key)
+        self.development: list[float] = []
 
     @classmethod
     def parse_config(cls, param_dict):
         config = super().parse_config(param_dict)
         config.node_gene_type, config.connection_gene_type = NodeGene, ConnectionGene
+        # Set by the learner (build_neat_config) when the run evolves development genes.
+        config.development_genes = 0
+        config.development_mutate_rate = 0.0
+        config.development_mutate_power = 0.0
         return config
+
+    def configure_new(self, config):
+        super().configure_new(config)
+        if config.development_genes:
+            self.development = [random() for _ in range(config.development_genes)]
+
+    def configure_crossover(self, genome1, genome2, config):
+        super().configure_crossover(genome1, genome2, config)
+        if config.development_genes:
+            # The library's choice of the fitter parent (genome2 on a tie), whose gene a draw
+            # above 0.5 takes, as for node and connection genes.
+            fitter, other = (genome1, genome2) if genome1.fitness > genome2.fitness else (genome2, genome1)
+            self.development = [a if random() > 0.5 else b for a, b in zip(fitter.development, other.development)]
+
+    def mutate(self, config):
+        super().mutate(config)
+        if config.development_genes:
+            rate, power = config.development_mutate_rate, config.development_mutate_power
+            genes = self.development
+            for i, v in enumerate(genes):
+                if random() < rate:
+                    genes[i] = max(min(v + gauss(0.0, power), 1.0), 0.0)

@@ -44,8 +44,9 @@ STATE_FORMAT = "morphdev.neat/2"  # /2: genes as lists (genome_to_rows); /1 (a d
 _FORMATS = {"morphdev.neat/1": genome_from_data, STATE_FORMAT: genome_from_rows}
 
 
-def build_neat_config(cfg: NeatConfig, n_inputs: int, n_outputs: int):
-    """A ``neat.Config`` generated from ``cfg`` (through a temporary INI file), with usigmoid."""
+def build_neat_config(cfg: NeatConfig, n_inputs: int, n_outputs: int, development_genes: int = 0):
+    """A ``neat.Config`` generated from ``cfg`` (through a temporary INI file), with usigmoid;
+    its genomes carry ``development_genes`` development genes (:class:`~.genes.Genome`)."""
     import neat
 
     from .genes import Genome
@@ -60,6 +61,10 @@ def build_neat_config(cfg: NeatConfig, n_inputs: int, n_outputs: int):
     finally:
         os.unlink(path)
     config.genome_config.add_activation("usigmoid", usigmoid_activation)
+    gc = config.genome_config
+    gc.development_genes = int(development_genes)
+    gc.development_mutate_rate = float(cfg.development_mutate_rate)
+    gc.development_mutate_power = float(cfg.development_mutate_power)
     return config
 
 
@@ -81,16 +86,25 @@ class NeatLearner(Learner):
     controlled joints' positions (:func:`morphdev.learner.input_size`); outputs pass the unsigned
     sigmoid, one per controlled joint. Candidates compute a whole population's outputs with
     numpy (flush, input, ``activations`` synchronous updates per control step).
+
+    With ``development_genes=n`` every genome also carries n development genes in [0, 1]
+    (:class:`~.genes.Genome`: drawn uniformly for a new genome, inherited gene by gene in
+    crossover, mutated by ``development_mutate_rate`` and ``development_mutate_power``);
+    candidates, :meth:`best` and the state carry them. With none (n = 0) the learner draws
+    exactly what it drew before development genes existed.
     """
 
     #: Per-generation columns of history.csv (see :meth:`history_values`).
     history_columns = ("species", "compat_threshold", "species_removed")
+    #: This learner evolves development genes (:class:`morphdev.learner.Learner`).
+    development_genes = True
 
-    def __init__(self, config: NeatConfig, n_inputs: int, n_outputs: int, seed: int):
+    def __init__(self, config: NeatConfig, n_inputs: int, n_outputs: int, seed: int, development_genes: int = 0):
         super().__init__(config, n_inputs, n_outputs, seed)
         from neat.reporting import ReporterSet
 
-        self.neat_config = build_neat_config(config, n_inputs, n_outputs)
+        self.n_genes = int(development_genes)
+        self.neat_config = build_neat_config(config, n_inputs, n_outputs, self.n_genes)
         nc = self.neat_config
         self.reporters = ReporterSet()  # neat-python's reporter hooks; empty by default
         self.stagnation = nc.stagnation_type(nc.stagnation_config, self.reporters)
@@ -118,8 +132,10 @@ class NeatLearner(Learner):
         nets = {k: known.get(k) or _compile(self.population[k], nc.input_keys, nc.output_keys)
                 for k in self._asked}
         self._nets = nets
+        genes = (np.array([self.population[k].development for k in self._asked], dtype=float).reshape(-1, self.n_genes)
+                 if self.n_genes else None)
         return NeatCandidates(list(nets.values()), self.n_inputs, self.n_outputs, self.config.activations,
-                              open_loop=not self.config.closed_loop)
+                              open_loop=not self.config.closed_loop, genes=genes)
 
     def tell(self, fitness: np.ndarray) -> None:
         """One generation of neat-python's loop with the fitness of the last ``ask``."""
@@ -228,7 +244,7 @@ class NeatLearner(Learner):
         data = genome_to_data(genome, enabled_only=True)
         for c in data["connections"]:
             del c["enabled"]
-        return {
+        best = {
             "format": "neat-python genome",
             "library": "neat-python",
             "library_version": self.library_version(),
@@ -242,6 +258,9 @@ class NeatLearner(Learner):
             "nodes": data["nodes"],
             "connections": data["connections"],
         }
+        if self.n_genes:
+            best["development_genes"] = [float(v) for v in genome.development]
+        return best
 
     def best(self) -> dict:
         """The best genome ever evaluated, as plain data (nodes, enabled links, fitness)."""
@@ -251,10 +270,13 @@ class NeatLearner(Learner):
 
     @classmethod
     def controller_from(cls, data: dict) -> NeatCandidates:
-        """A one-genome :class:`NeatCandidates` from :meth:`best`'s data (no learner needed)."""
+        """A one-genome :class:`NeatCandidates` from :meth:`best`'s data (no learner needed);
+        with its development genes (``development_genes``) if it has some."""
         net = compile_genome(data, data["input_keys"], data["output_keys"])
+        genes = data.get("development_genes")
         return NeatCandidates([net], len(data["input_keys"]), len(data["output_keys"]), int(data.get("activations", 2)),
-                              open_loop=not data.get("closed_loop", False))
+                              open_loop=not data.get("closed_loop", False),
+                              genes=None if genes is None else np.array([genes], dtype=float))
 
     @staticmethod
     def library_version() -> str:
@@ -270,7 +292,7 @@ class NeatLearner(Learner):
         """
         gc = self.neat_config.genome_config
         tracker = self.reproduction.innovation_tracker
-        return {
+        state = {
             "format": STATE_FORMAT,
             "library_version": self.library_version(),
             "n_inputs": self.n_inputs,
@@ -290,6 +312,9 @@ class NeatLearner(Learner):
             "asked": self._asked,
             "random": random_state_to_data(self._random_state),
         }
+        if self.n_genes:  # each genome's own are with it (genome_to_rows: "development")
+            state["development_genes"] = self.n_genes
+        return state
 
     def _gene_fields(self) -> dict:
         """What each gene row of the state holds (genome_to_rows), for a reader and the loader."""
@@ -309,6 +334,9 @@ class NeatLearner(Learner):
                 f"state is for {state['n_inputs']} inputs/{state['n_outputs']} outputs, "
                 f"this learner has {self.n_inputs}/{self.n_outputs}"
             )
+        if state.get("development_genes", 0) != self.n_genes:
+            raise ValueError(f"state is for {state.get('development_genes', 0)} development genes per genome, "
+                             f"this learner has {self.n_genes}")
         gc = self.neat_config.genome_config
         self.generation = int(state["generation"])
         self.population = {d["key"]: genome_from(d, gc) for d in state["population"]}

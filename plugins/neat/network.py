@@ -126,10 +126,11 @@ class NeatCandidates(Candidates):
     """A population of compiled genomes; ``outputs`` computes them all at once."""
 
     def __init__(self, nets: list[CompiledNet], n_inputs: int, n_outputs: int, activations: int = 2,
-                 open_loop: bool = True):
+                 open_loop: bool = True, genes: np.ndarray | None = None):
         if not nets:
             raise ValueError("no genomes to evaluate")
         self.open_loop = open_loop
+        self.genes = genes  # the genomes' development genes [P, n], or None
         self.n_inputs = n_inputs
         self.n_outputs = n_outputs
         self.activations = activations

@@ -42,7 +42,17 @@ def genome_to_data(genome, enabled_only: bool = False) -> dict:
         if enabled_only and not c.enabled:
             continue
         conns.append({"in": i, "out": o, "innovation": c.innovation, **_gene_attrs(c)})
-    return {"key": genome.key, "fitness": genome.fitness, "nodes": nodes, "connections": conns}
+    return _with_development({"key": genome.key, "fitness": genome.fitness, "nodes": nodes, "connections": conns},
+                             genome)
+
+
+def _with_development(data: dict, genome) -> dict:
+    """``data`` with the genome's development genes (``development``), if it carries some:
+    a genome of a run without them is written as before they existed."""
+    genes = getattr(genome, "development", None)  # a library genome has none
+    if genes:
+        data["development"] = list(genes)
+    return data
 
 
 def genome_from_data(data: dict, genome_config):
@@ -64,6 +74,7 @@ def genome_from_data(data: dict, genome_config):
         for a in conn._gene_attributes:
             setattr(conn, a.name, cd[a.name])
         genome.connections[key] = conn
+    genome.development = [float(v) for v in data.get("development", ())]
     return genome
 
 
@@ -90,11 +101,11 @@ def genome_to_rows(genome) -> dict:
     (a node ``[key, *attributes]``, a connection ``[in, out, innovation, *attributes]``,
     attributes in :func:`gene_fields` order). A checkpoint holds the whole population every
     generation; lists cost less to build and to encode than a dict per gene."""
-    return {
+    return _with_development({
         "key": genome.key, "fitness": genome.fitness,
         "nodes": [[k, *_values(n)] for k, n in genome.nodes.items()],
         "connections": [[i, o, c.innovation, *_values(c)] for (i, o), c in genome.connections.items()],
-    }
+    }, genome)
 
 
 def genome_from_rows(data: dict, genome_config):
@@ -115,6 +126,7 @@ def genome_from_rows(data: dict, genome_config):
         for name, v in zip(conn_fields, values, strict=True):
             setattr(conn, name, v)
         genome.connections[(i, o)] = conn
+    genome.development = [float(v) for v in data.get("development", ())]
     return genome
 
 

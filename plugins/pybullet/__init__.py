@@ -16,6 +16,8 @@ __all__ = ["PybulletConfig", "PybulletSimulator"]
 
 @hookimpl
 def morphdev_register(registry):
+    # The class is the factory: the core reads its lifetime_growth (True: it takes growth
+    # plans, development=lifetime) from it without building a simulator.
     registry.add("simulator", "pybullet", PybulletSimulator, config=PybulletConfig)
 
 

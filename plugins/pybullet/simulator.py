@@ -7,8 +7,8 @@ it carries limits, efforts and every link's inertia (loaded with
 would refuse are set with ``changeDynamics`` after loading), and loading it is a
 one-off cost per body structure: the loaded model is kept while bodies share its
 structure (growth changes only start states, limits and caps, given to it by
-:func:`~.model.pose`) and every episode starts from ``restoreState`` (~3 us) instead of
-a reload (~22 ms).
+:func:`~.model.pose`) and every episode starts from ``restoreState``, far cheaper than a
+reload.
 
 pybullet is imported inside the class, so importing this module stays cheap.
 """
@@ -20,7 +20,7 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
 
 from .config import PybulletConfig
 from .model import SETTABLE, Model, load, pose
@@ -48,6 +48,8 @@ class PybulletSimulator(Simulator):
     """
 
     deterministic = "bitwise"  # same controls, same bits (restoreState restores everything)
+    #: Growth joints follow a plan within the episode: their motors' targets every control step.
+    lifetime_growth = True
     #: What :meth:`export` writes (format -> file suffix): ``python -m morphdev.export``.
     export_formats = {"urdf": ".urdf"}
 
@@ -120,21 +122,59 @@ class PybulletSimulator(Simulator):
                 positionGain=gain, velocityGain=1.0, physicsClientId=cid, **cap,
             )
 
-    def _start(self, body: Body) -> Model:
-        """Restore the body's start state and set the growth servos' targets."""
+    def _start(self, body: Body, growth: GrowthPlan | None = None) -> Model:
+        """Restore the body's start state and set the growth servos' targets; with a
+        one-episode plan, the root and the growth joints start where it says instead (the
+        growth servos then get their targets every control step)."""
         m = self._load(body)
         p, cid = self._p, self._cid
         p.restoreState(m.state, physicsClientId=cid)
-        if m.growth and self._vrep:
-            self._vrep_servos(m, m.growth, body.growth_setpoints, m.growth_effort, m.growth_velocity)
+        if growth is not None:
+            self._pose_start(m, body, growth)
         elif m.growth:
-            p.setJointMotorControlArray(
-                m.uid, m.growth, p.POSITION_CONTROL,
-                targetPositions=body.growth_setpoints, targetVelocities=[0.0] * len(m.growth),
-                forces=m.growth_effort, positionGains=[self._kp_pri] * len(m.growth),
-                velocityGains=[self.config.velocity_gain] * len(m.growth), physicsClientId=cid,
-            )
+            self._growth_targets(m, body.growth_setpoints)
         return m
+
+    def _growth_targets(self, m: Model, setpoints) -> None:
+        """The growth joints' motors aimed at ``setpoints``, through the configured servo law."""
+        if not m.growth:
+            return
+        if self._vrep:
+            self._vrep_servos(m, m.growth, setpoints, m.growth_effort, m.growth_velocity)
+            return
+        p = self._p
+        p.setJointMotorControlArray(
+            m.uid, m.growth, p.POSITION_CONTROL,
+            targetPositions=setpoints, targetVelocities=[0.0] * len(m.growth),
+            forces=m.growth_effort, positionGains=[self._kp_pri] * len(m.growth),
+            velocityGains=[self.config.velocity_gain] * len(m.growth), physicsClientId=self._cid,
+        )
+
+    def _pose_start(self, m: Model, body: Body, growth: GrowthPlan) -> None:
+        """Put the restored start state at the plan's root height and growth joints' start.
+
+        The saved state stays the body's own (one per loaded model): the base and the growth
+        joints are moved as :func:`~.model.pose` moves them, and the contacts are detected at
+        that pose, so that the first step warm-starts from this start's contacts (the same
+        for every episode with this start) rather than from those saved for the body's. A
+        plan starting at the body's own start gives the episode of no plan bit for bit.
+        """
+        height = float(growth.start_height[0])
+        p, cid = self._p, self._cid
+        ox, oy, _ = body.root.origin
+        cx, cy, cz = body.root.center
+        # The base pose pybullet sets is the root's inertial frame, at the box centre (pose()).
+        p.resetBasePositionAndOrientation(m.uid, (ox + cx, oy + cy, height + cz), (0.0, 0.0, 0.0, 1.0),
+                                          physicsClientId=cid)
+        for i, q in zip(m.growth, growth.start[0]):
+            p.resetJointState(m.uid, i, float(q), 0.0, physicsClientId=cid)
+        p.performCollisionDetection(physicsClientId=cid)
+
+    def _check_growth(self, body: Body, growth: GrowthPlan, episodes: int) -> GrowthPlan:
+        shape = (episodes, self.episode.control_steps, len(body.growth_joints))
+        if growth.size != episodes or np.shape(growth.setpoints) != shape:
+            raise ValueError(f"growth setpoints must be {list(shape)}; got {list(np.shape(growth.setpoints))}")
+        return growth
 
     def _control_step(self, m: Model, targets: np.ndarray) -> None:
         if self._vrep:
@@ -167,19 +207,31 @@ class PybulletSimulator(Simulator):
             return True
         return math.sqrt(sum(v * v for v in vel)) > self.config.max_speed
 
-    def _episode(self, body: Body, targets: np.ndarray, on_step=None, on_control=None) -> tuple:
-        """Run one episode; returns (front_start, front_end, unstable)."""
-        m = self._start(body)
+    def _episode(self, body: Body, targets: np.ndarray, on_step=None, on_control=None,
+                 growth: GrowthPlan | None = None) -> tuple:
+        """Run one episode (``growth``: a one-episode plan); returns (front_start, front_end, unstable)."""
+        m = self._start(body, growth)
         step = self._p.stepSimulation
         cid = self._cid
         start = self._front(m, body)
         unstable = False
+        setpoints = None if growth is None else np.asarray(growth.setpoints[0], dtype=float).tolist()
+        if self.episode.preroll_steps:  # zero targets, the growth joints held at their start
+            self._control_step(m, np.zeros(len(m.control)))
+            if growth is not None:
+                self._growth_targets(m, np.asarray(growth.start[0], dtype=float).tolist())
+            for _ in range(self.episode.preroll_steps):
+                step(physicsClientId=cid)
+                if on_step is not None:
+                    on_step(m)
         for k in range(self.episode.control_steps):
             tk = targets(k) if callable(targets) else targets[k]
             if not np.all(np.isfinite(tk)):
                 unstable = True
                 break
             self._control_step(m, tk)
+            if setpoints is not None:
+                self._growth_targets(m, setpoints[k])
             for _ in range(self.episode.substeps):
                 step(physicsClientId=cid)
                 if on_step is not None:
@@ -197,26 +249,34 @@ class PybulletSimulator(Simulator):
         return start, end, unstable
 
     # -- the Simulator interface ---------------------------------------------------------
-    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1) -> BatchResult:
-        """One episode per row of ``targets`` [P, K, A] in this process (``threads`` unused)."""
+    def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1,
+                       growth: GrowthPlan | None = None) -> BatchResult:
+        """One episode per row of ``targets`` [P, K, A] in this process (``threads`` unused);
+        ``growth``: each episode's own growth over its lifetime."""
         targets = np.asarray(targets, dtype=float)
         P = targets.shape[0]
+        if growth is not None:
+            self._check_growth(body, growth, P)
         start, end = np.zeros((P, 3)), np.zeros((P, 3))
         unstable = np.zeros(P, dtype=bool)
         for i in range(P):
-            start[i], end[i], unstable[i] = self._episode(body, targets[i])
+            one = None if growth is None else growth.part(i, i + 1)
+            start[i], end[i], unstable[i] = self._episode(body, targets[i], growth=one)
         return BatchResult(front_start=start, front_end=end, unstable=unstable)
 
-    def simulate_policy(self, body: Body, policy: Policy) -> BatchResult:
-        """One closed-loop episode; the observation is the controlled joints' positions."""
+    def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
+        """One closed-loop episode; the observation is the controlled joints' positions
+        (``growth``: the episode's own growth plan)."""
         p, cid = self._p, self._cid
+        if growth is not None:
+            self._check_growth(body, growth, 1)
 
         def targets(k: int) -> np.ndarray:
             m = self._model
             obs = np.array([s[0] for s in p.getJointStates(m.uid, m.control, physicsClientId=cid)])
             return np.asarray(policy(k, obs), dtype=float)
 
-        s, e, u = self._episode(body, targets)
+        s, e, u = self._episode(body, targets, growth=growth)
         return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
 
     def _link_poses(self, m: Model) -> tuple[np.ndarray, np.ndarray]:
@@ -231,10 +291,13 @@ class PybulletSimulator(Simulator):
         Q = np.array([(q[1][3], q[1][0], q[1][1], q[1][2]) for q in poses], dtype=float)
         return P, Q
 
-    def trajectory(self, body: Body, targets: np.ndarray) -> Trajectory:
-        """Every link's box-centre world pose at the start and after each control step."""
+    def trajectory(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> Trajectory:
+        """Every link's box-centre world pose at the start and after each control step
+        (``growth``: the episode's own growth plan)."""
         targets = np.asarray(targets, dtype=float)
-        m = self._start(body)
+        if growth is not None:
+            self._check_growth(body, growth, 1)
+        m = self._start(body, growth)
         frames = [self._link_poses(m)]
         fronts = [self._front(m, body)]
 
@@ -242,8 +305,8 @@ class PybulletSimulator(Simulator):
             frames.append(self._link_poses(model))
             fronts.append(self._front(model, body))
 
-        # _episode restores the same start state again; cheap (~3 us) and keeps one code path.
-        self._episode(body, targets, on_control=record)
+        # _episode restores the same start state again: cheap, and it keeps one code path.
+        self._episode(body, targets, on_control=record, growth=growth)
         T = len(frames)
         return Trajectory(
             link_names=[l.name for l in body.links],

@@ -17,6 +17,16 @@ _REGISTRY = get_registry()
 SIMULATORS = _REGISTRY.names("simulator")
 UNLOADED = [f"unloaded:{plugin}" for plugin in sorted(_REGISTRY.failed)]
 
+# Checks a backend fails at its default settings for a reason its engine cannot remove, each
+# explained in docs/backends.md: (simulator, test) -> reason. Strict: the day one passes, its
+# entry must go.
+KNOWN_FAILURES = {
+    ("ode", "test_servo_step_prismatic"): (
+        "QuickStep with V-REP's 100 iterations does not hold servo_rig's 0.1 kg slide 2 m out from the 20 kg "
+        "slab (it sags onto the floor and rubs on it), so the approach's last millimetres are solver noise; "
+        "the law itself is exact with solver=step or iterations=500 (docs/backends.md, section ODE)"),
+}
+
 
 class TestConformance(ConformanceSuite):
     @pytest.fixture(params=SIMULATORS + UNLOADED)
@@ -24,6 +34,11 @@ class TestConformance(ConformanceSuite):
         if request.param.startswith("unloaded:"):
             plugin = request.param.split(":", 1)[1]
             pytest.skip(f"plugin {plugin!r} failed to load: {_REGISTRY.failed[plugin]}")
+        reason = KNOWN_FAILURES.get((request.param, request.function.__name__))
+        if reason:
+            from morphdev.testing.conformance import ConformanceError
+
+            request.applymarker(pytest.mark.xfail(reason=reason, raises=ConformanceError, strict=True))
         return request.param
 
     # The suite's checks that simulate the most, marked slow for this repository's fast subset

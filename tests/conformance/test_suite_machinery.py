@@ -59,6 +59,9 @@ def test_a_misbehaving_backend_fails():
     # No friction: the trot cannot walk.
     with pytest.raises(c.ConformanceError, match="forward trot moved"):
         c.check_forward_gait("pybullet", {"ground_friction": 0.0})
+    # Growth servos 20x too slow: the legs fall behind a lifetime's ramp.
+    with pytest.raises(c.ConformanceError, match="_extend is -[0-9.]+ mm from its ramp's setpoint"):
+        c.check_growth_ramp("pybullet", {"servo_p": 0.005})
 
 
 def test_joint_positions_from_a_trajectory_match_the_engine():

@@ -53,14 +53,20 @@ LEARNER_COLUMNS = {"neat": ["species", "compat_threshold", "species_removed"],
                    "multineat": ["species", "compat_threshold", "species_removed"], "cmaes": ["sigma"]}
 
 
+# The paper's development, and development genes evolved with every learner's genomes.
+DEVELOPMENTS = {"schedule": ["growth.until=5"], "evolved": ["development=evolved", "growth=constant"]}
+
+
 @pytest.mark.slow
+@pytest.mark.parametrize("development", list(DEVELOPMENTS))
 @pytest.mark.parametrize("learner", ["neat", "cmaes", "multineat"])
-def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
-    args = [f"learner={learner}", f"generations={GENS}", "learner.population=6", "growth.until=5", "seed=11", "record=false"]
+def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner, development):
+    args = [f"learner={learner}", f"generations={GENS}", "learner.population=6", *DEVELOPMENTS[development],
+            "seed=11", "record=false"]
     straight = tmp_path / "straight"
     assert run_cli(*args, f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
     crashed = tmp_path / "crashed"
-    k = random.Random(f"{learner}-kill").randint(1, 8)
+    k = random.Random(f"{learner}-kill" if development == "schedule" else f"{learner}-{development}-kill").randint(1, 8)
     proc = start([*args, f"hydra.run.dir={crashed}"], tmp_path)
     wait_for_generation(proc, k)
     proc.send_signal(signal.SIGKILL)
@@ -71,7 +77,9 @@ def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner):
     assert "resuming" in out.stdout
     assert history(crashed) == history(straight)
     header = history(crashed)[0]
-    assert header[-len(LEARNER_COLUMNS[learner]):] == LEARNER_COLUMNS[learner]
+    dev = [c for c in header if c.startswith("dev_")]  # the development's columns come last
+    assert bool(dev) == (development == "evolved")
+    assert header[len(header) - len(dev) - len(LEARNER_COLUMNS[learner]):len(header) - len(dev)] == LEARNER_COLUMNS[learner]
     assert all(cell != "" for row in history(crashed)[1:] for cell in row)  # resumed rows keep every cell
     assert (crashed / "best.json").read_text() == (straight / "best.json").read_text()
 
