@@ -20,11 +20,13 @@ from .simulator import BatchResult, GrowthPlan, Simulator
 
 @dataclass
 class SimulatorSpec:
-    """How to build a simulator anywhere: registry name, config dict, episode dict."""
+    """How to build a simulator anywhere: registry name, config dict, episode dict, and
+    whether its episodes report contacts (:meth:`~morphdev.simulator.Simulator.report_contacts`)."""
 
     name: str
     config: dict = field(default_factory=dict)
     episode: dict = field(default_factory=dict)
+    contacts: bool = False
 
     def episode_config(self) -> EpisodeConfig:
         """The episode config this spec's simulators run."""
@@ -34,7 +36,10 @@ class SimulatorSpec:
         """Build the simulator in this process from the registry (entry points)."""
         from .plugins import get_registry
 
-        return get_registry().build("simulator", self.name, self.config, episode=EpisodeConfig(**self.episode))
+        sim = get_registry().build("simulator", self.name, self.config, episode=EpisodeConfig(**self.episode))
+        if self.contacts:
+            sim.report_contacts()
+        return sim
 
 
 @dataclass
@@ -113,9 +118,11 @@ class Evaluator(ABC):
 
 
 def concat_results(parts: list[BatchResult]) -> BatchResult:
-    """Join batch results in order."""
+    """Join batch results in order (their contacts too, when every part has them)."""
+    contacts = [p.contacts for p in parts]
     return BatchResult(
         front_start=np.concatenate([p.front_start for p in parts]),
         front_end=np.concatenate([p.front_end for p in parts]),
         unstable=np.concatenate([p.unstable for p in parts]),
+        contacts=np.concatenate(contacts) if parts and all(c is not None for c in contacts) else None,
     )

@@ -23,11 +23,18 @@ class BatchResult:
 
     ``unstable`` marks episodes whose physics blew up (NaN state); the core turns all of it
     into fitness with :func:`morphdev.episode.fitness_from`, so every backend scores alike.
+
+    ``contacts`` [P, S, L] (bool), only from a simulator asked to report them
+    (:meth:`Simulator.report_contacts`), else None: whether link ``l`` (``body.links``
+    order) touched the ground after physics step ``s`` of the control steps (S =
+    ``episode.physics_steps``, the preroll's steps not included). An episode that blew up
+    has no contacts from the step it stopped at.
     """
 
     front_start: np.ndarray
     front_end: np.ndarray
     unstable: np.ndarray
+    contacts: np.ndarray | None = None
 
 
 @dataclass
@@ -133,6 +140,11 @@ class Simulator(ABC):
     #: The conformance suite (:mod:`morphdev.testing`) asserts what the backend declares.
     deterministic: str | float = 1e-9
 
+    #: Whether the backend can report each link's ground contacts at every physics step
+    #: (:meth:`report_contacts`, :attr:`BatchResult.contacts`); the core refuses a learner
+    #: that needs them (a duty-factor descriptor) on one that cannot.
+    reports_contacts: bool = False
+
     #: How close to the velocity cap the V-REP servo slews (relative), as the conformance
     #: suite's step-response check asserts it: a velocity constraint meets the cap exactly;
     #: a motor integrated implicitly approaches it over a few steps.
@@ -144,6 +156,21 @@ class Simulator(ABC):
     def __init__(self, config, episode: EpisodeConfig):
         self.config = config
         self.episode = episode
+        #: Whether :meth:`simulate_batch` and :meth:`simulate_policy` fill
+        #: :attr:`BatchResult.contacts` (off unless :meth:`report_contacts` turned it on).
+        self.contacts = False
+
+    def report_contacts(self, on: bool = True) -> None:
+        """Fill :attr:`BatchResult.contacts` from now on (``on=False``: stop). Reporting reads
+        the engine's contacts after each physics step and changes no episode, bit for bit;
+        a backend without :attr:`reports_contacts` raises NotImplementedError."""
+        if on and not self.reports_contacts:
+            raise NotImplementedError(f"{type(self).__name__} does not report contacts")
+        self.contacts = bool(on)
+
+    def no_contacts(self, episodes: int, links: int) -> np.ndarray:
+        """An all-false contacts array [episodes, physics_steps, links], for a backend to fill."""
+        return np.zeros((episodes, self.episode.physics_steps, links), dtype=bool)
 
     @abstractmethod
     def simulate_batch(self, body: Body, targets: np.ndarray, threads: int = 1,

@@ -61,6 +61,8 @@ class DartSimulator(Simulator):
     native_batch = False
     #: Same controls after a reset give the same fitness within this (not bitwise).
     deterministic = 1e-9
+    #: Contacts from the world's last collision result after every physics step (read only).
+    reports_contacts = True
     #: Growth joints follow a plan within the episode: their servo setpoints every control step.
     lifetime_growth = True
 
@@ -116,7 +118,44 @@ class DartSimulator(Simulator):
     def _front(self, cb, body: Body) -> np.ndarray:
         return np.asarray(cb.nodes[0].getWorldTransform().multiply(np.asarray(body.front, float)))
 
+    @staticmethod
+    def _contacts_recorder(cb, contacts: np.ndarray, preroll: int):
+        """``on_physics_step`` filling ``contacts`` [physics_steps, links] (body.links order)
+        from the body nodes in the step's collision result (the robot collides with the
+        ground only); the preroll's steps are not recorded."""
+        row = {node.getName(): l for l, node in enumerate(cb.nodes)}
+        result = cb.world.getLastCollisionResult
+        step = [-preroll]
+
+        def record(cb) -> None:
+            s = step[0]
+            step[0] += 1
+            if s < 0:
+                return
+            for node in result().getCollidingBodyNodes():
+                l = row.get(node.getName())
+                if l is not None and node.getSkeleton().getName() == cb.robot.getName():
+                    contacts[s, l] = True
+
+        return record
+
     def _episode(
+        self, body: Body, targets_at, on_control_step=None, on_physics_step=None, cb=None,
+        growth: GrowthPlan | None = None, contacts: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, bool]:
+        """One episode (see :meth:`_run_episode`); ``contacts`` [physics_steps, links], if
+        given, gets each link's ground contact after every physics step (all false if the
+        episode blows up)."""
+        if contacts is None:
+            return self._run_episode(body, targets_at, on_control_step, on_physics_step, cb, growth)
+        cb = self.compiled(body) if cb is None else cb
+        record = self._contacts_recorder(cb, contacts, self.episode.preroll_steps)
+        start, end, unstable = self._run_episode(body, targets_at, on_control_step, record, cb, growth)
+        if unstable:
+            contacts[:] = False
+        return start, end, unstable
+
+    def _run_episode(
         self, body: Body, targets_at, on_control_step=None, on_physics_step=None, cb=None,
         growth: GrowthPlan | None = None,
     ) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -251,6 +290,7 @@ class DartSimulator(Simulator):
         targets = np.asarray(targets, dtype=float)
         p = targets.shape[0]
         start, end, unstable = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p, dtype=bool)
+        contacts = self.no_contacts(p, len(body.links)) if self.contacts else None
         if growth is not None:
             self._check_growth(self.compiled(body), growth, p)
 
@@ -259,7 +299,8 @@ class DartSimulator(Simulator):
             for i in rows:
                 one = None if growth is None else growth.part(i, i + 1)
                 start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k], cb=cb,
-                                                              growth=one)
+                                                              growth=one,
+                                                              contacts=None if contacts is None else contacts[i])
 
         n = max(1, min(int(threads), p))
         if n == 1:
@@ -270,7 +311,7 @@ class DartSimulator(Simulator):
             futures = [self._pool.submit(run, lane, range(c[0], c[-1] + 1)) for lane, c in zip(lanes, chunks) if len(c)]
             for f in futures:
                 f.result()
-        return BatchResult(front_start=start, front_end=end, unstable=unstable)
+        return BatchResult(front_start=start, front_end=end, unstable=unstable, contacts=contacts)
 
     def _lanes(self, n: int) -> list["DartSimulator"]:
         """``n`` simulators (this one first), each with its own worlds, and a pool of ``n``."""
@@ -289,8 +330,10 @@ class DartSimulator(Simulator):
         (``growth``: the episode's own growth plan)."""
         if growth is not None:
             self._check_growth(self.compiled(body), growth, 1)
-        s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float), growth=growth)
-        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
+        contacts = self.no_contacts(1, len(body.links)) if self.contacts else None
+        s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float), growth=growth,
+                                contacts=None if contacts is None else contacts[0])
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), contacts=contacts)
 
     def trajectory(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> Trajectory:
         """Every link's box-centre pose at the start and after each control step (``growth``:

@@ -24,18 +24,22 @@ def contiguous_slices(population: int, workers: int) -> list[tuple[int, int]]:
     return out
 
 
-def result_to_arrays(result: BatchResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A batch result as three numpy arrays (what crosses back from a worker)."""
-    return (np.asarray(result.front_start, dtype=float), np.asarray(result.front_end, dtype=float),
-            np.asarray(result.unstable, dtype=bool))
+def result_to_arrays(result: BatchResult) -> tuple[np.ndarray, ...]:
+    """A batch result as three numpy arrays (what crosses back from a worker), and its
+    contacts as a fourth when the simulator reports them."""
+    arrays = (np.asarray(result.front_start, dtype=float), np.asarray(result.front_end, dtype=float),
+              np.asarray(result.unstable, dtype=bool))
+    return arrays if result.contacts is None else (*arrays, np.asarray(result.contacts, dtype=bool))
 
 
-def arrays_to_result(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> BatchResult:
+def arrays_to_result(parts: list[tuple[np.ndarray, ...]]) -> BatchResult:
     """Join the slices' arrays, in slice order, into one :class:`BatchResult`."""
+    contacts = parts and all(len(p) > 3 for p in parts)
     return BatchResult(
         front_start=np.concatenate([p[0] for p in parts]),
         front_end=np.concatenate([p[1] for p in parts]),
         unstable=np.concatenate([p[2] for p in parts]),
+        contacts=np.concatenate([p[3] for p in parts]) if contacts else None,
     )
 
 

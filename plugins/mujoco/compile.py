@@ -60,8 +60,14 @@ _INTEGRATORS = {
 }
 
 
-def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSpec:
-    """The MjSpec of ``body`` (not compiled)."""
+# How far (m) a link's touch site reaches beyond its box on every side: the contact point
+# of a box pressed into the ground lies on or just inside the box, within this of its faces.
+TOUCH_MARGIN = 0.002
+
+
+def build_spec(body: Body, config: MujocoConfig, timestep: float, contacts: bool = False) -> mujoco.MjSpec:
+    """The MjSpec of ``body`` (not compiled); ``contacts``: with one touch sensor per link
+    (:func:`add_touch_sensors`)."""
     spec = mujoco.MjSpec()
     spec.modelname = body.name
     spec.compiler.degree = False  # the Body gives radians; MjSpec defaults to degrees, as MJCF does
@@ -120,7 +126,22 @@ def build_spec(body: Body, config: MujocoConfig, timestep: float) -> mujoco.MjSp
         _vrep_servos(spec, controlled + growth, config, timestep)
     else:
         _pd_servos(spec, controlled + growth, config)
+    if contacts:
+        add_touch_sensors(spec, body)
     return spec
+
+
+def add_touch_sensors(spec: mujoco.MjSpec, body: Body) -> None:
+    """One touch sensor per link, in link order (``sensordata[l]``): the normal force of the
+    contacts inside a box site around the link's box. Robot geoms touch nothing but the
+    ground, so a positive reading is a ground contact. Sensors only read the contact forces
+    after the solver has computed them: every episode runs as without them, bit for bit."""
+    for link in body.links:
+        site = spec.body(link.name).add_site(
+            name=f"{link.name}_touch", type=mujoco.mjtGeom.mjGEOM_BOX, pos=list(link.center),
+            size=[s / 2 + TOUCH_MARGIN for s in link.size], group=5)
+        spec.add_sensor(name=f"{link.name}_touch", type=mujoco.mjtSensor.mjSENS_TOUCH,
+                        objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site.name)
 
 
 def _target_actuator(spec: mujoco.MjSpec, j) -> mujoco.MjsActuator:
@@ -161,14 +182,15 @@ def _vrep_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig, timest
         damper.biasprm[:3] = [0.0, 0.0, -1.0]
 
 
-def compile_body(body: Body, config: MujocoConfig, timestep: float, spec: mujoco.MjSpec | None = None) -> Compiled:
+def compile_body(body: Body, config: MujocoConfig, timestep: float, spec: mujoco.MjSpec | None = None,
+                 contacts: bool = False) -> Compiled:
     """Compile ``body``, collect the indices of its joints, links and front site, and
     :func:`~.model.pose` it (start state, V-REP gains).
 
     ``spec`` is ``build_spec(body, config, timestep)`` if the caller keeps it (the export
-    copies the posed model back into it); None builds one.
+    copies the posed model back into it); None builds one (``contacts``: with touch sensors).
     """
-    model = (spec if spec is not None else build_spec(body, config, timestep)).compile()
+    model = (spec if spec is not None else build_spec(body, config, timestep, contacts)).compile()
     name2id = lambda kind, name: mujoco.mj_name2id(model, kind, name)
     jnt = lambda name: int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, name)])
     servoed = body.controlled + body.growth_joints

@@ -56,6 +56,9 @@ class MujocoSimulator(Simulator):
     """
 
     native_batch = True
+    #: Contacts from one touch sensor per link (compile.add_touch_sensors), compiled into the
+    #: models only while :meth:`report_contacts` is on.
+    reports_contacts = True
     #: Growth joints follow a plan within the episode: their actuators' controls per step.
     lifetime_growth = True
     deterministic = "bitwise"  # same controls, same bits (any path, any thread count)
@@ -83,6 +86,12 @@ class MujocoSimulator(Simulator):
         self.compiles = 0  # models compiled by this simulator (growth reuses them)
         self._last: tuple = (None, None)  # (body, cache entry) of the last lookup
 
+    def report_contacts(self, on: bool = True) -> None:
+        """Fill ``BatchResult.contacts`` from the links' touch sensors (models with them are
+        compiled and cached apart from those without)."""
+        super().report_contacts(on)
+        self._last = (None, None)
+
     # -- models and data ------------------------------------------------------------------
 
     def compiled(self, body: Body) -> Compiled:
@@ -95,9 +104,11 @@ class MujocoSimulator(Simulator):
         # Bodies that differ only in start state, joint ranges or caps (every growth the
         # legged family has) share one model; pose() writes their differences into it.
         key = body.structure_key(*SETTABLE)
+        if self.contacts:  # the same structure with touch sensors is another model
+            key = (key, "touch")
         entry = self._cache.get(key)
         if entry is None:
-            entry = (compile_body(body, self.config, self.episode.physics_dt), [])
+            entry = (compile_body(body, self.config, self.episode.physics_dt, contacts=self.contacts), [])
             self.compiles += 1
             self._cache[key] = entry
             while len(self._cache) > self.cache_size:
@@ -188,15 +199,17 @@ class MujocoSimulator(Simulator):
             empty = np.empty((0, 3))
             return BatchResult(front_start=empty, front_end=empty.copy(), unstable=np.empty(0, dtype=bool))
         path = self.config.batch_path
+        contacts = self.no_contacts(len(targets), len(body.links)) if self.contacts else None
         if path == "rollout":
-            qpos_end, ok = self._run_rollout(body, targets, threads, growth)
+            qpos_end, ok = self._run_rollout(body, targets, threads, growth, contacts)
         elif path == "batch":
-            qpos_end, ok = self._run_batch(body, targets, threads, growth)
+            qpos_end, ok = self._run_batch(body, targets, threads, growth, contacts)
         else:
-            qpos_end, ok = self._run_python(body, targets, growth)
-        return self._result(body, qpos_end, ok, growth)
+            qpos_end, ok = self._run_python(body, targets, growth, contacts)
+        return self._result(body, qpos_end, ok, growth, contacts)
 
-    def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
+    def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray, growth: GrowthPlan | None = None,
+                contacts: np.ndarray | None = None) -> BatchResult:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p = len(qpos_end)
@@ -208,10 +221,12 @@ class MujocoSimulator(Simulator):
         end = np.full((p, 3), np.nan)
         for i in np.flatnonzero(ok):
             end[i] = self._front(c, d, qpos_end[i])
-        return BatchResult(front_start=start, front_end=end, unstable=~ok)
+        if contacts is not None:
+            contacts[~ok] = False  # an episode that blew up reports no contacts
+        return BatchResult(front_start=start, front_end=end, unstable=~ok, contacts=contacts)
 
-    def _run_rollout(self, body: Body, targets: np.ndarray, threads: int,
-                     growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def _run_rollout(self, body: Body, targets: np.ndarray, threads: int, growth: GrowthPlan | None = None,
+                     contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         c, datas = self._datas(body, threads)
         m = c.model
         d = datas[0]
@@ -224,10 +239,12 @@ class MujocoSimulator(Simulator):
         if growth is not None:  # full physics state: [time, qpos, qvel, ...]
             initial[:, 1 : 1 + m.nq] = self._start_qpos(c, growth)
         pool = self._pool(threads)
-        state, _ = pool.rollout(
+        state, sensordata = pool.rollout(
             m, datas[:threads], initial, control,
             control_spec=_CTRL, initial_warmstart=np.zeros((p, m.nv)),
         )
+        if contacts is not None:  # the touch sensors after each physics step, the preroll's left out
+            contacts[:] = sensordata[:, self.episode.preroll_steps:, : len(body.links)] > 0
         # State layout: [time, qpos, qvel, ...]; a diverged rollout repeats its last state.
         time = state[:, :, 0]
         qpos = state[:, :, 1 : 1 + m.nq]
@@ -245,8 +262,8 @@ class MujocoSimulator(Simulator):
             self._pools[threads] = pool
         return pool
 
-    def _run_batch(self, body: Body, targets: np.ndarray, threads: int,
-                   growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def _run_batch(self, body: Body, targets: np.ndarray, threads: int, growth: GrowthPlan | None = None,
+                   contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         from mujoco import batch as mjbatch
 
         c = self.compiled(body)
@@ -268,21 +285,27 @@ class MujocoSimulator(Simulator):
                 b.step(nstep=self.episode.preroll_steps)
             except mjbatch.SimulationError as err:
                 ok[err.ids] = False
+        sub = self.episode.substeps
+        touch = b.bind("sensordata") if contacts is not None else None
         for step in range(k):
             ctrl[:, :a] = targets[:, step]
             if growth is not None:
                 ctrl[:, a : a + g] = growth.setpoints[:, step]
-            try:
-                b.step(nstep=self.episode.substeps)
-            except mjbatch.SimulationError as err:  # MuJoCo raised in some episodes
-                ok[err.ids] = False
+            # With contacts, one physics step at a time (the same steps as nstep=substeps).
+            for i in range(1 if touch is None else sub):
+                try:
+                    b.step(nstep=sub if touch is None else 1)
+                except mjbatch.SimulationError as err:  # MuJoCo raised in some episodes
+                    ok[err.ids] = False
+                if touch is not None:
+                    contacts[:, step * sub + i] = touch[:, : len(body.links)] > 0
             np.maximum(top, qpos[:, root_z], out=top)
         ok &= b.warning[:, :, 1].sum(axis=1) == 0
         ok &= top < self.config.max_height
         return qpos.copy(), ok
 
-    def _run_python(self, body: Body, targets: np.ndarray,
-                    growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
+    def _run_python(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None,
+                    contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p, k, a = targets.shape
@@ -290,13 +313,15 @@ class MujocoSimulator(Simulator):
         ok = np.ones(p, dtype=bool)
         for i in range(p):
             one = None if growth is None else growth.part(i, i + 1)
-            out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step], growth=one)
+            out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step], growth=one,
+                                          contacts=None if contacts is None else contacts[i])
         return out, ok
 
     def _episode(self, c: Compiled, d: mujoco.MjData, policy: Policy, record=None,
-                 growth: GrowthPlan | None = None) -> tuple[np.ndarray, bool]:
+                 growth: GrowthPlan | None = None, contacts: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
         """One episode in Python; ``record(d)`` is called at the start and after each step;
-        ``growth`` is a one-episode plan."""
+        ``growth`` is a one-episode plan; ``contacts`` [physics_steps, links], if given, gets
+        the touch sensors after every physics step."""
         m = c.model
         if growth is not None:
             self._check_growth(c, growth, 1)
@@ -314,7 +339,13 @@ class MujocoSimulator(Simulator):
             d.ctrl[:a] = policy(step, d.qpos[c.control_qpos].copy())
             if growth is not None:
                 d.ctrl[a : a + g] = growth.setpoints[0, step]
-            mujoco.mj_step(m, d, nstep=self.episode.substeps)
+            if contacts is None:
+                mujoco.mj_step(m, d, nstep=self.episode.substeps)
+            else:  # one physics step at a time: the same steps as nstep=substeps
+                sub, links = self.episode.substeps, contacts.shape[1]
+                for i in range(sub):
+                    mujoco.mj_step(m, d)
+                    contacts[step * sub + i] = d.sensordata[:links] > 0
             top = max(top, d.qpos[root_z])
             if record is not None:
                 record(d)
@@ -356,8 +387,9 @@ class MujocoSimulator(Simulator):
             out = np.asarray(policy(step, obs), dtype=np.float64).reshape(c.n_controls)
             return out
 
-        qpos_end, ok = self._episode(c, datas[0], safe, growth=growth)
-        return self._result(body, qpos_end[None], np.array([ok]), growth)
+        contacts = self.no_contacts(1, len(body.links)) if self.contacts else None
+        qpos_end, ok = self._episode(c, datas[0], safe, growth=growth, contacts=None if contacts is None else contacts[0])
+        return self._result(body, qpos_end[None], np.array([ok]), growth, contacts)
 
     def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
         """One episode recording ``joint_name``'s position and servo force every physics step

@@ -48,6 +48,8 @@ class PybulletSimulator(Simulator):
     """
 
     deterministic = "bitwise"  # same controls, same bits (restoreState restores everything)
+    #: Contacts from ``getContactPoints`` with the ground after every physics step (read only).
+    reports_contacts = True
     #: Growth joints follow a plan within the episode: their motors' targets every control step.
     lifetime_growth = True
     #: What :meth:`export` writes (format -> file suffix): ``python -m morphdev.export``.
@@ -207,10 +209,32 @@ class PybulletSimulator(Simulator):
             return True
         return math.sqrt(sum(v * v for v in vel)) > self.config.max_speed
 
+    def _contacts_recorder(self, m: Model, contacts: np.ndarray):
+        """``on_step`` filling ``contacts`` [physics_steps, links] (body.links order) after each
+        of the control steps' physics steps from the contact points with the ground, which
+        the step computed (the preroll's steps are not recorded)."""
+        row = {-1: 0, **{index: l + 1 for l, index in enumerate(m.link_index)}}
+        p, cid, ground = self._p, self._cid, self._ground
+        step = [-self.episode.preroll_steps]
+
+        def record(model: Model) -> None:
+            s = step[0]
+            step[0] += 1
+            if s < 0:
+                return
+            for point in p.getContactPoints(bodyA=model.uid, bodyB=ground, physicsClientId=cid):
+                contacts[s, row[point[3]]] = True  # point[3]: linkIndexA
+
+        return record
+
     def _episode(self, body: Body, targets: np.ndarray, on_step=None, on_control=None,
-                 growth: GrowthPlan | None = None) -> tuple:
-        """Run one episode (``growth``: a one-episode plan); returns (front_start, front_end, unstable)."""
+                 growth: GrowthPlan | None = None, contacts: np.ndarray | None = None) -> tuple:
+        """Run one episode (``growth``: a one-episode plan); returns (front_start, front_end, unstable).
+        ``contacts`` [physics_steps, links], if given, gets each link's ground contact after
+        every physics step (all false if the episode blows up)."""
         m = self._start(body, growth)
+        if contacts is not None:
+            on_step = self._contacts_recorder(m, contacts)
         step = self._p.stepSimulation
         cid = self._cid
         start = self._front(m, body)
@@ -246,6 +270,8 @@ class PybulletSimulator(Simulator):
             # Whatever the solver left behind must not leak into the next episode.
             self._drop()
             end = np.full(3, np.nan)
+            if contacts is not None:
+                contacts[:] = False
         return start, end, unstable
 
     # -- the Simulator interface ---------------------------------------------------------
@@ -259,10 +285,12 @@ class PybulletSimulator(Simulator):
             self._check_growth(body, growth, P)
         start, end = np.zeros((P, 3)), np.zeros((P, 3))
         unstable = np.zeros(P, dtype=bool)
+        contacts = self.no_contacts(P, len(body.links)) if self.contacts else None
         for i in range(P):
             one = None if growth is None else growth.part(i, i + 1)
-            start[i], end[i], unstable[i] = self._episode(body, targets[i], growth=one)
-        return BatchResult(front_start=start, front_end=end, unstable=unstable)
+            start[i], end[i], unstable[i] = self._episode(body, targets[i], growth=one,
+                                                          contacts=None if contacts is None else contacts[i])
+        return BatchResult(front_start=start, front_end=end, unstable=unstable, contacts=contacts)
 
     def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
         """One closed-loop episode; the observation is the controlled joints' positions
@@ -276,8 +304,9 @@ class PybulletSimulator(Simulator):
             obs = np.array([s[0] for s in p.getJointStates(m.uid, m.control, physicsClientId=cid)])
             return np.asarray(policy(k, obs), dtype=float)
 
-        s, e, u = self._episode(body, targets, growth=growth)
-        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
+        contacts = self.no_contacts(1, len(body.links)) if self.contacts else None
+        s, e, u = self._episode(body, targets, growth=growth, contacts=None if contacts is None else contacts[0])
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), contacts=contacts)
 
     def _link_poses(self, m: Model) -> tuple[np.ndarray, np.ndarray]:
         """Box-centre positions [L, 3] and quaternions (w, x, y, z) [L, 4] of every link."""
