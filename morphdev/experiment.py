@@ -58,7 +58,14 @@ class Plan:
             name=self.names["sim"],
             config=dataclasses.asdict(self.configs["sim"]) if dataclasses.is_dataclass(self.configs["sim"]) else {},
             episode=dataclasses.asdict(self.run.episode),
+            contacts=self.needs_contacts(),
         )
+
+    def needs_contacts(self) -> bool:
+        """Whether the learner reads ground contacts (:meth:`morphdev.learner.Learner.needs_contacts`)."""
+        factory = get_registry().entry("learner", self.names["learner"]).factory
+        check = getattr(factory, "needs_contacts", None)
+        return bool(check(self.configs["learner"])) if callable(check) else False
 
 
 def _section(cfg: DictConfig, key: str) -> dict:
@@ -110,6 +117,20 @@ def check_development(p: Plan) -> None:
     development = build_development(p, morphology, make_part(p, "growth", "growth"))
     if development.genes:
         learner_factory(p, len(development.genes))
+    check_contacts(p)
+
+
+def check_contacts(p: Plan) -> None:
+    """Refuse (``ConfigError``, one line) a learner that reads ground contacts on a simulator
+    that cannot report them (``Simulator.reports_contacts``, stated on its registered factory)."""
+    if not p.needs_contacts():
+        return
+    reports = lambda name: bool(getattr(get_registry().entry("simulator", name).factory, "reports_contacts", False))
+    if not reports(p.names["sim"]):
+        able = [n for n in get_registry().names("simulator") if reports(n)]
+        raise ConfigError(f"learner={p.names['learner']}: its descriptor reads the feet's ground contacts, which "
+                          f"sim={p.names['sim']} does not report; use {' or '.join(f'sim={n}' for n in able) or 'none'}, "
+                          "or a descriptor without contacts (learner/descriptor=displacement)")
 
 
 def seed_everything(seed: int) -> None:
@@ -252,6 +273,9 @@ def _generation(run: Run, g: int, hook) -> None:
     candidates = run.learner.ask()
     lives = run.development.lifetimes(g, candidates.size, development_genes(run.development, candidates))
     result = run.evaluator.evaluate(lives.body, candidates, growth=lives.growth)
+    observe = getattr(run.learner, "observe", None)  # Learner's; a duck-typed learner may lack it
+    if observe is not None:
+        observe(result, lives.body)
     run.learner.tell(result.fitness)
     fit = result.fitness
     run.evaluations += len(fit)
@@ -409,7 +433,11 @@ def build_learner(p: Plan, n_outputs: int, n_genes: int = 0):
     kwargs = {"n_inputs": input_size(p.configs["learner"], n_outputs), "n_outputs": n_outputs, "seed": p.run.seed}
     if n_genes:
         kwargs["development_genes"] = n_genes
-    return learner_factory(p, n_genes)(p.configs["learner"], **kwargs)
+    factory = learner_factory(p, n_genes)
+    if getattr(factory, "behaviour_descriptors", False):  # a quality-diversity learner (Learner's docstring)
+        kwargs["body"] = make_part(p, "morphology", "morph").body(make_part(p, "growth", "growth").stage(0))
+        kwargs["episode"] = p.spec().episode_config()
+    return factory(p.configs["learner"], **kwargs)
 
 
 def learner_factory(p: Plan, n_genes: int = 0):

@@ -79,6 +79,13 @@ class Learner(ABC):
 
     A learner may contribute columns to history.csv: it names them in
     :attr:`history_columns` and returns their values from :meth:`history_values`.
+
+    A learner that judges behaviour, not fitness alone (quality diversity), says so by a true
+    ``behaviour_descriptors`` attribute on its registered factory: it is then also given
+    ``body=`` (the body at the run's first stage) and ``episode=`` (the
+    :class:`~morphdev.episode.EpisodeConfig`), and :meth:`observe` shows it each
+    generation's raw outcomes before :meth:`tell`. If it reads contacts, its
+    :meth:`needs_contacts` says so and the simulator reports them.
     """
 
     #: Extra per-generation columns of history.csv, in order, after the core's own.
@@ -97,6 +104,26 @@ class Learner(ABC):
     @abstractmethod
     def tell(self, fitness: np.ndarray) -> None:
         """Fitness of the candidates of the last ``ask``, same order; higher is better."""
+
+    def observe(self, evaluation: Any, body: Any) -> None:
+        """The generation's :class:`~morphdev.evaluator.Evaluation` (its ``raw`` outcomes,
+        contacts included when :meth:`needs_contacts`) and the body it was scored on, after
+        the episodes and before :meth:`tell`. Called for every learner; the default does
+        nothing."""
+
+    @classmethod
+    def needs_contacts(cls, config: Any) -> bool:
+        """Whether a learner with ``config`` reads the links' ground contacts from
+        :meth:`observe`'s outcomes (the simulator is then asked to report them). Default False."""
+        return False
+
+    @classmethod
+    def elite(cls, run_dir: Any, cell: str) -> dict:
+        """A learner that keeps an archive of elites: the one in cell ``cell`` of the run in
+        ``run_dir`` (a path), as best.json has the best (keys ``controller`` for
+        :meth:`controller_from`, ``fitness``, ``generation``, ``stage``, ``cell``).
+        ``python -m morphdev.replay <run> --cell ...`` replays it. Others raise ValueError."""
+        raise ValueError(f"{cls.__name__} keeps no archive of elites; replay its best without --cell")
 
     @abstractmethod
     def best(self) -> dict:

@@ -33,13 +33,17 @@ import pluggy
 from . import hookspecs
 from .config import ConfigError, validate_section
 
-KINDS = ("morphology", "growth", "development", "simulator", "learner", "evaluator", "analyzer", "recorder")
+KINDS = ("morphology", "growth", "development", "simulator", "learner", "evaluator", "analyzer", "recorder",
+         "descriptor")
 # The config group that picks a part of each kind, in a run's order; ``record`` may be
 # ``false`` (no recorder). The analyzer has none: ``python -m morphdev.analyze`` configures it.
 GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "development": "development",
                "learner": "learner",
                "evaluator": "evaluator", "record": "recorder"}
-_GROUP_OF = {kind: group for group, kind in GROUP_KINDS.items()}
+# Kinds configured inside another part's section, by a config group nested in its group:
+# a learner's behaviour descriptor is ``learner/descriptor=<option>`` (keys learner.descriptor.*).
+NESTED_GROUPS = {"descriptor": "learner/descriptor"}
+_GROUP_OF = {**{kind: group for group, kind in GROUP_KINDS.items()}, **NESTED_GROUPS}
 # ConfigStore group under which the schemas are stored: ``schema/morph/legged``. A group of
 # its own, so that a config group's options stay exactly its option files.
 SCHEMA_GROUP = "schema"

@@ -24,6 +24,8 @@ def mujoco_simulator(config: MujocoConfig | None = None, episode=None):
 mujoco_simulator.native_batch = True
 # ... and the core whether it moves growth joints within an episode (development=lifetime).
 mujoco_simulator.lifetime_growth = True
+# ... and whether it reports the links' ground contacts (a duty-factor descriptor reads them).
+mujoco_simulator.reports_contacts = True
 # ... and python -m morphdev.export which formats it writes.
 mujoco_simulator.export_formats = EXPORT_FORMATS
 

@@ -1,0 +1,4 @@
+# The direction and length of the front point's displacement; see docs/quality-diversity.md.
+defaults:
+  - /schema/learner/descriptor/displacement@_here_
+  - _self_
