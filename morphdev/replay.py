@@ -125,26 +125,42 @@ class FixedStage:
         return 0
 
 
-def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True) -> dict:
-    """Re-simulate the best controller of ``run_dir``; return fitness, stored fitness, stage, file."""
+def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True,
+           cell: str | None = None) -> dict:
+    """Re-simulate the best controller of ``run_dir`` (``cell``: the elite of that cell of a
+    quality-diversity learner's archive, :meth:`~morphdev.learner.Learner.elite`); return
+    fitness, stored fitness, stage, file."""
     from .evaluator import SimulatorSpec
     from .experiment import build_development, build_learner, development_genes, plan
     from .learner import is_closed_loop
     from .plugins import get_registry
     from .rundir import read_json
 
-    try:
-        best = read_json(run_dir / "best.json")
-    except (OSError, ValueError) as err:
-        fail(f"{run_dir}: no readable best.json ({type(err).__name__}); has the run finished a generation?")
+    if cell is None:
+        try:
+            best = read_json(run_dir / "best.json")
+        except (OSError, ValueError) as err:
+            fail(f"{run_dir}: no readable best.json ({type(err).__name__}); has the run finished a generation?")
     cfg = compose_run_config(run_dir, overrides)
     try:
         p = plan(cfg)
     except ConfigError as err:
         fail(str(err))
     registry = get_registry()
+    if cell is not None:
+        try:
+            best = registry.entry("learner", p.names["learner"]).factory.elite(run_dir, cell)
+        except (ConfigError, ValueError) as err:
+            fail(str(err))
+        except AttributeError:
+            fail(f"learner={p.names['learner']} keeps no archive of elites; replay its best without --cell")
+        try:  # the engine the run scored its elites on, as best.json names it
+            best["sim"] = read_json(run_dir / "best.json").get("sim")
+        except (OSError, ValueError):
+            best["sim"] = None
     morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
-    rec_cfg, path = replay_recorder_config(p, run_dir, stage, overrides) if record else (None, None)
+    named = overrides if cell is None else [f"cell{best['cell']}", *overrides]  # the recording's name
+    rec_cfg, path = replay_recorder_config(p, run_dir, stage, named) if record else (None, None)
     stage = float(best["stage"] if stage is None else stage)
     try:
         development = build_development(p, morphology, FixedStage(stage))
@@ -173,9 +189,11 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     raw = result.raw
     forward = float(raw.front_end[0, 0] - raw.front_start[0, 0]) if raw is not None else float("nan")
     return {"fitness": float(result.fitness[0]), "stored": float(best["fitness"]), "stage": stage, "forward": forward,
+            "generation": best.get("generation"),
             "stored_stage": float(best["stage"]), "sim": p.names["sim"], "stored_sim": best.get("sim"),
             "unstable": bool(result.unstable[0]), "recording": str(path) if path else None,
-            "closed_loop": is_closed_loop(p.configs["learner"])}
+            "closed_loop": is_closed_loop(p.configs["learner"]), "cell": best.get("cell"),
+            "descriptors": best.get("descriptors")}
 
 
 def explain(out: dict) -> list[str]:
@@ -198,6 +216,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="a run directory (unless --targets), then config overrides, e.g. sim=pybullet; stage=<0..1>")
     parser.add_argument("--targets", type=Path, metavar="FILE.csv",
                         help="run this joint-target sequence (header row of control names, a row per control step)")
+    parser.add_argument("--cell", metavar="CELL",
+                        help="replay the elite of this cell of a MAP-Elites archive (archive.npz): its index, one "
+                             "index per descriptor (2,0,4,1; a grid archive) or best")
     parser.add_argument("--no-record", action="store_true", help="do not write a recording")
     parser.add_argument("--video", type=Path, metavar="FILE",
                         help="also draw the replayed episode into FILE (.gif, .png filmstrip, .mp4 with ffmpeg), "
@@ -205,6 +226,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.video is not None and (args.no_record or args.targets is not None):
         parser.error("--video draws the replay's recording: not with --no-record or --targets")
+    if args.cell is not None and args.targets is not None:
+        parser.error("--cell replays an elite of a run's archive: not with --targets")
     rest = list(args.args)
     if args.targets is None:
         if not rest:
@@ -221,9 +244,12 @@ def main(argv: list[str] | None = None) -> int:
               f"fitness ({out['fitness_kind']}) {out['fitness']:+.6f}, forward displacement "
               f"{out['forward']:+.6f} m{' UNSTABLE' if out['unstable'] else ''}")
         return 0
-    out = replay(run_dir, overrides, stage, record=not args.no_record)
+    out = replay(run_dir, overrides, stage, record=not args.no_record, cell=args.cell)
     same = "equal to" if out["fitness"] == out["stored"] else f"differs by {out['fitness'] - out['stored']:+.3g} from"
     where = f" on {out['stored_sim']}" if out["stored_sim"] and out["stored_sim"] != out["sim"] else ""
+    if out["cell"] is not None:
+        described = ", ".join(f"{k} {v:.3g}" for k, v in (out["descriptors"] or {}).items())
+        print(f"cell {out['cell']} ({described}), scored in generation {out['generation']}")
     print(f"replay on {out['sim']} at stage {out['stage']:.3f}: fitness {out['fitness']:+.6f} "
           f"({same} the stored {out['stored']:+.6f}{where}){' UNSTABLE' if out['unstable'] else ''}")
     for note in explain(out):
