@@ -1,0 +1,3 @@
+defaults:
+  - /schema/learner/descriptor/stance_rate@_here_
+  - _self_
