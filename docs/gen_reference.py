@@ -38,7 +38,8 @@ DOCS = ROOT / "docs"
 INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule",
               "morphdev.development:Development",
               "morphdev.simulator:Simulator", "morphdev.learner:Learner", "morphdev.learner:Candidates",
-              "morphdev.evaluator:Evaluator", "morphdev.analyze:Analyzer", "morphdev.recorder:Recorder",
+              "morphdev.evaluator:Evaluator", "morphdev.descriptor:Descriptor", "morphdev.analyze:Analyzer",
+              "morphdev.recorder:Recorder",
               "morphdev.plugins:Registry")
 RUN = "morphdev.run:Run"
 
@@ -192,7 +193,32 @@ def config_reference() -> str:
                     + f"({schema}plugin `{entry.plugin}`{'; options ' + opts if opts else ''})", ""]
             if entry.config is not None:
                 out += [_table(_rows(entry.config, group)), ""]
+    out += _nested_groups(registry)
     return "\n".join(out)
+
+
+def _nested_groups(registry) -> list[str]:
+    """The kinds configured inside another part's section (``learner/descriptor``): their
+    options and keys, as the groups' above."""
+    from morphdev.plugins import NESTED_GROUPS
+
+    out = []
+    for kind, group in NESTED_GROUPS.items():
+        prefix = group.replace("/", ".")
+        out += [f"## `{group}`: {kind}", "",
+                f"Chosen with `{group}=<option>` inside the section of the part that uses it (files "
+                f"`conf/{group}/<option>.yaml` in the plugin that ships it); its keys are `{prefix}.*`.", ""]
+        for entry in registry.entries():
+            if entry.kind != kind or entry.distribution != "morphdev":
+                continue
+            summary = _first_line(entry.factory, entry.config).rstrip(".")
+            schema = f"schema `{entry.config.__module__}.{entry.config.__qualname__}`, " if entry.config else ""
+            out += [f"### {kind} `{entry.name}`", "",
+                    (f"{summary}. " if summary else "") + f"({schema}plugin `{entry.plugin}`; option `{group}={entry.name}`)",
+                    ""]
+            if entry.config is not None:
+                out += [_table(_rows(entry.config, prefix)), ""]
+    return out
 
 
 # --- hooks and interfaces ---------------------------------------------------------------------

@@ -105,8 +105,10 @@ def test_composed_config_unchanged(composed, line):
 
 
 # Options and groups added after the fixture was made: new choices change nothing that ran before.
-ADDED_OPTIONS = {"growth": {"constant"}, "sim": {"ode"}, "experiment": {"development_study"}}
-ADDED_GROUPS = ("development",)
+ADDED_OPTIONS = {"growth": {"constant"}, "sim": {"ode"}, "experiment": {"development_study"},
+                 "learner": {"mapelites"}}
+# the development group; learner=mapelites's descriptor, a group nested in learner's
+ADDED_GROUPS = ("development", "learner/descriptor")
 
 
 def _help_rows(text: str) -> list[str]:

@@ -21,8 +21,10 @@ class DisplacementConfig:
 
 
 class Displacement(Descriptor):
-    """``direction``: the angle of the front point's horizontal displacement from +x (rad,
-    -pi to pi, counter-clockwise); ``length``: its length (m, 0 to ``max_length``)."""
+    """Where the robot went: the direction and length of the front point's displacement.
+
+    ``direction``: the angle of the horizontal displacement from +x (rad, -pi to pi,
+    counter-clockwise); ``length``: its length (m, 0 to ``max_length``)."""
 
     def names(self, body: Body) -> list[str]:
         return ["direction", "length"]

@@ -33,9 +33,10 @@ def feet(body: Body, names: list[str]) -> list[int]:
 
 
 class DutyFactor(Descriptor):
-    """How much of the episode each foot is in contact with the ground: the fraction of the
-    control steps' physics steps after which it touched it (0: always in the air, 1: never
-    lifted)."""
+    """The fraction of the episode each foot is on the ground.
+
+    Each foot's descriptor is the fraction of the control steps' physics steps after which it
+    touched the ground (0: always in the air, 1: never lifted)."""
 
     needs_contacts = True
 
