@@ -49,6 +49,7 @@ nav:
   - The legged robots: morphology.md
   - Backends: backends.md
   - Learners: learners.md
+  - "Quality diversity: MAP-Elites": quality-diversity.md
   - Evaluators and speed: evaluators.md
   - The paper's study: paper.md
   - Reproducing the paper: study.md

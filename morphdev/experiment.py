@@ -4,6 +4,7 @@
         batch   = learner.ask()
         lives   = development.lifetimes(g, batch.size, batch.genes)   # bodies over their lifetimes
         results = evaluator.evaluate(lives.body, batch, growth=lives.growth)
+        learner.observe(results, lives.body)  # the raw outcomes; a no-op but for QD learners
         learner.tell(results.fitness)
         writer.wait()                         # generation g-1's files are on disk
         hooks.morphdev_generation_save(...)   # history.csv row; best.json, checkpoint.json queued
