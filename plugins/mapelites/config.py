@@ -56,3 +56,7 @@ class MapElitesConfig(CmaesConfig):
                               "candidates each")
         if not isinstance(self.descriptor, dict) or not self.descriptor.get("name"):
             raise ConfigError(f"{prefix}.descriptor.name: missing; choose learner/descriptor=<option>")
+        from morphdev.plugins import get_registry
+
+        # the descriptor's own keys and ranges, before any work (its schema's one-line errors)
+        get_registry().config("descriptor", self.descriptor["name"], self.descriptor, f"{prefix}.descriptor")
