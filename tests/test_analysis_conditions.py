@@ -58,6 +58,28 @@ def test_conditions_are_compared_with_the_reference_and_the_baseline(sweeps, tmp
     assert (again / "stats.csv").read_text() == (out / "stats.csv").read_text()
 
 
+def test_more_history_columns_are_compared_each_in_a_table_of_its_own(sweeps, tmp_path, capsys):
+    out = tmp_path / "an"
+    analyze_main([str(sweeps / "paper"), "--analyzer", "conditions", "--set", "baseline=''",
+                  "--set", "columns=[median,evaluations]", "--out", str(out)])
+    medians = {r["condition"]: r for r in read(out / "stats_median.csv")}
+    assert set(medians) == {"development=schedule, G = 0", "development=schedule, G = 3"}
+    finals = {}
+    for row in read(out / "runs.csv"):
+        if row["generation"] == "3":
+            finals.setdefault(row["until"], []).append(float(row["median"]))
+    import numpy as np
+    assert float(medians["development=schedule, G = 3"]["median"]) == pytest.approx(np.median(finals["3"]))
+    assert 0.0 < float(medians["development=schedule, G = 3"]["p_ref"]) <= 1.0
+    report = (out / "report.md").read_text()
+    assert "## Final `median` per condition" in report and "## Final `evaluations` per condition" in report
+    assert (out / "median_quadruped.png").stat().st_size > 0
+    with pytest.raises(SystemExit) as stop:
+        analyze_main([str(sweeps / "paper"), "--analyzer", "conditions", "--set", "baseline=''",
+                      "--set", "columns=[qd_score]", "--out", str(tmp_path / "bad")])
+    assert stop.value.code == 2 and "'qd_score' is not a history column" in capsys.readouterr().err
+
+
 def test_an_unknown_reference_names_the_conditions(sweeps, tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:
         analyze_main([str(sweeps / "developments"), "--analyzer", "conditions", "--out", str(tmp_path)])

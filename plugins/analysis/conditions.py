@@ -43,6 +43,8 @@ class ConditionsConfig:
     ignore: list = bounded(list(DEFAULT_IGNORE), help="keys never taken as variant keys")
     alpha: float = bounded(0.05, gt=0.0, lt=1.0, help="significance level")
     fitness: str = bounded("best", choices=["best", "best_ever"], help="history column compared at the last generation")
+    columns: list = bounded([], help="more history columns compared the same way at the last generation, a table, a "
+                            "curve and a stats_<column>.csv each (e.g. [qd_score, coverage] of learner=mapelites)")
     robustness: str = bounded("", help="a CSV of python -m morphdev.robustness over these runs; copied into the "
                               "output folder as robustness.csv with each run's condition (that file is read when "
                               "the report is regenerated)")
@@ -70,8 +72,6 @@ class ConditionsAnalyzer(Analyzer):
     def analyze(self, sweep_dir, out_dir: Path, log=print) -> list[Path]:
         from . import development, figures, tables
         from .runs import load_study, write_runs_csv
-        from .stats import compare, describe, holm
-
         cfg = self.config
         sources = [Path(sweep_dir)] if isinstance(sweep_dir, (str, Path)) else [Path(s) for s in sweep_dir]
         out_dir = Path(out_dir)
@@ -92,25 +92,23 @@ class ConditionsAnalyzer(Analyzer):
             write_runs_csv(runs, runs_csv, study.keys)
         written.append(runs_csv)
         finals = {name: tables.final_values(rs, cfg.fitness) for name, rs in groups.items()}
-        rows = []
-        for name, rs in groups.items():
-            row = {"condition": name, **describe(finals[name]), "excluded": sum(not r.complete for r in rs)}
-            for tag, other in (("ref", cfg.reference), ("base", cfg.baseline)):
-                c = compare(finals[name], finals[other]) if other and name != other else None
-                row.update({f"u_{tag}": c.u if c else math.nan, f"p_{tag}": c.p if c else math.nan,
-                            f"a12_{tag}": c.a12 if c else math.nan})
-            rows.append(row)
-        for tag in ("ref", "base"):
-            for row, p in zip(rows, holm([r[f"p_{tag}"] for r in rows])):
-                row[f"p_{tag}_holm"] = float(p)
+        rows = _compare(groups, cfg.fitness, cfg)
         written.append(tables.write_csv(rows, FIELDS, out_dir / "stats.csv"))
         morph = morphs[0]
+        extra = {}
+        for column in cfg.columns:
+            _require_column(runs, column)
+            extra[column] = _compare(groups, column, cfg)
+            written.append(tables.write_csv(extra[column], FIELDS, out_dir / f"stats_{column}.csv"))
         fig_files = figures._save(_curves(morph, groups, cfg.fitness), out_dir, f"fitness_{morph}", cfg.formats, cfg.dpi)
         fig_files += figures._save(_finals(morph, finals), out_dir, f"final_{morph}", cfg.formats, cfg.dpi)
         developing = {name: rs for name, rs in groups.items() if development.medians(rs)}
         if developing:
             fig_files += figures._save(development.figure(morph, developing), out_dir, f"development_{morph}",
                                        cfg.formats, cfg.dpi)
+        for column in cfg.columns:
+            fig_files += figures._save(_curves(morph, groups, column), out_dir, f"{column}_{morph}", cfg.formats,
+                                       cfg.dpi)
         written += fig_files
         dev_rows = development.table({(morph, name, 0): rs for name, rs in developing.items()},
                                      [(morph, name) for name in developing])
@@ -118,13 +116,42 @@ class ConditionsAnalyzer(Analyzer):
         if robust:
             written.append(tables.write_csv(robust, ["condition", *ROBUSTNESS_FIELDS], out_dir / "robustness.csv"))
         pngs = [p.name for p in fig_files if p.suffix == ".png"] or [p.name for p in fig_files]
-        report = _report(runs, groups, rows, dev_rows, pngs, cfg, morph, study.keys)
+        report = _report(runs, groups, rows, dev_rows, pngs, cfg, morph, study.keys, extra)
         report += robustness_lines(robust, list(groups))
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
         for path in written:
             log(f"analyze: wrote {path}")
         return written
+
+
+def _compare(groups: dict, column: str, cfg: ConditionsConfig) -> list[dict]:
+    """Per condition: n, median, quartiles of ``column`` at the last generation; U, p, Holm p and
+    A12 against the reference and against the baseline (Holm within each of the two families)."""
+    from . import tables
+    from .stats import compare, describe, holm
+
+    finals = {name: tables.final_values(rs, column) for name, rs in groups.items()}
+    rows = []
+    for name, rs in groups.items():
+        row = {"condition": name, **describe(finals[name]), "excluded": sum(not r.complete for r in rs)}
+        for tag, other in (("ref", cfg.reference), ("base", cfg.baseline)):
+            c = compare(finals[name], finals[other]) if other and name != other else None
+            row.update({f"u_{tag}": c.u if c else math.nan, f"p_{tag}": c.p if c else math.nan,
+                        f"a12_{tag}": c.a12 if c else math.nan})
+        rows.append(row)
+    for tag in ("ref", "base"):
+        for row, p in zip(rows, holm([r[f"p_{tag}"] for r in rows])):
+            row[f"p_{tag}_holm"] = float(p)
+    return rows
+
+
+def _require_column(runs, column: str) -> None:
+    """A column to compare must be in every run's history: one line naming the runs without it."""
+    missing = [r.run for r in runs if r.rows and column not in r.rows[-1]]
+    if missing:
+        raise ConfigError(f"analyzer.columns: {column!r} is not a history column of {len(missing)} run(s) "
+                          f"(e.g. {missing[0]}); the history columns are: {', '.join(runs[0].rows[-1]) if runs[0].rows else 'none'}")
 
 
 ROBUSTNESS_FIELDS = ["run", "perturbation", "overrides", "forward", "unperturbed", "kept", "unstable"]
@@ -208,8 +235,9 @@ def _curves(morph: str, groups: dict, column: str):
         q25, median, q75 = np.percentile(c, [25, 50, 75], axis=0)
         ax.plot(np.arange(length), median, lw=1.5, color=cycle[i % len(cycle)], label=f"{name} (n={len(done)})")
         ax.fill_between(np.arange(length), q25, q75, color=cycle[i % len(cycle)], alpha=0.15, lw=0)
-    ax.set(title=f"{morph}: {column} fitness per generation (median, 25-75 % band)", xlabel="generation",
-           ylabel=f"{column} fitness (m)")
+    what = f"{column} fitness" if column in ("best", "best_ever") else column
+    ax.set(title=f"{morph}: {what} per generation (median, 25-75 % band)", xlabel="generation",
+           ylabel=f"{what} (m)" if column in ("best", "best_ever") else column)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
     return fig
@@ -227,11 +255,21 @@ def _finals(morph: str, finals: dict):
     return fig
 
 
+def _table_lines(rows: list[dict], cfg: ConditionsConfig) -> list[str]:
+    def star(p):
+        return "*" if isinstance(p, float) and p < cfg.alpha else ""
+
+    return [f"| {r['condition']} | {r['n']} | {_num(r['median'])} | {_num(r['q25'])} | {_num(r['q75'])} | "
+            f"{_num(r['p_ref'])} | {_num(r['p_ref_holm'])}{star(r['p_ref_holm'])} | {_num(r['a12_ref'])} | "
+            f"{_num(r['p_base'])} | {_num(r['p_base_holm'])}{star(r['p_base_holm'])} | {_num(r['a12_base'])} |"
+            for r in rows]
+
+
 def _num(x) -> str:
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else (f"{x:.4g}" if isinstance(x, float) else str(x))
 
 
-def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys) -> str:
+def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys, extra=None) -> str:
     from .development import report_lines
     from .report import seeds_line
 
@@ -254,11 +292,14 @@ def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys) -> str:
               f"is better. Significance: p < {cfg.alpha:g}.", "",
               "| condition | n | median | q25 | q75 | p vs ref | p (Holm) | A12 vs ref | p vs base | p (Holm) | A12 vs base |",
               "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        star = lambda p: "*" if isinstance(p, float) and p < cfg.alpha else ""  # noqa: E731
-        lines.append(f"| {r['condition']} | {r['n']} | {_num(r['median'])} | {_num(r['q25'])} | {_num(r['q75'])} | "
-                     f"{_num(r['p_ref'])} | {_num(r['p_ref_holm'])}{star(r['p_ref_holm'])} | {_num(r['a12_ref'])} | "
-                     f"{_num(r['p_base'])} | {_num(r['p_base_holm'])}{star(r['p_base_holm'])} | {_num(r['a12_base'])} |")
+    lines += _table_lines(rows, cfg)
+    for column, column_rows in (extra or {}).items():
+        lines += ["", f"## Final `{column}` per condition", "",
+                  f"The history column `{column}` at each complete run's last generation, compared as above "
+                  f"(`stats_{column}.csv`; A12 > 0.5: the condition's value is larger).", "",
+                  "| condition | n | median | q25 | q75 | p vs ref | p (Holm) | A12 vs ref | p vs base | p (Holm) | A12 vs base |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+        lines += _table_lines(column_rows, cfg)
     lines += ["", "## Figures", ""]
     for fig in figures:
         if not fig.startswith("development_"):
