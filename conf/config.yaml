@@ -7,6 +7,7 @@ defaults:
   - development: schedule
   - learner: neat
   - evaluator: auto
+  - tracker: none   # tracker=tensorboard or tracker=mlflow: the run in TensorBoard or MLflow (docs/trackers.md)
   - _self_
 
 generations: 300

@@ -61,7 +61,10 @@ def sweep_end(sweep_dir: str) -> str:
     """The sweep's last line: how many runs finished, and the command that analyzes them."""
     from .rundir import finished
 
-    jobs = [d for d in Path(sweep_dir).iterdir() if d.is_dir() and not d.name.startswith(".")]
+    # A job's directory holds Hydra's record of it (or its history); other folders there are
+    # not runs (a tracker's store, mlruns/).
+    jobs = [d for d in Path(sweep_dir).iterdir() if d.is_dir() and not d.name.startswith(".")
+            and ((d / ".hydra").is_dir() or (d / "history.csv").exists())]
     done = sum(finished(d) for d in jobs)
     return (f"morphdev: sweep done: {done} of {len(jobs)} runs finished in {sweep_dir}; "
             f"analyze it: python -m morphdev.analyze {sweep_dir}")

@@ -87,6 +87,8 @@ def plan(cfg: DictConfig) -> Plan:
     for group, kind in GROUP_KINDS.items():
         if group == "record":
             continue  # above: it may be false
+        if group == "tracker" and cfg.get("tracker") is None:
+            continue  # tracker=none, the default: its option adds no section
         section = _section(cfg, group) if group != "development" or "development" in cfg else DEFAULT_DEVELOPMENT
         name = section.get("name")
         if not name:

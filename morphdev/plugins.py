@@ -33,12 +33,14 @@ import pluggy
 from . import hookspecs
 from .config import ConfigError, validate_section
 
-KINDS = ("morphology", "growth", "development", "simulator", "learner", "evaluator", "analyzer", "recorder")
+KINDS = ("morphology", "growth", "development", "simulator", "learner", "evaluator", "analyzer", "recorder",
+         "tracker")
 # The config group that picks a part of each kind, in a run's order; ``record`` may be
-# ``false`` (no recorder). The analyzer has none: ``python -m morphdev.analyze`` configures it.
+# ``false`` (no recorder) and ``tracker`` absent (``tracker=none``, the default). The analyzer
+# has none: ``python -m morphdev.analyze`` configures it.
 GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "development": "development",
                "learner": "learner",
-               "evaluator": "evaluator", "record": "recorder"}
+               "evaluator": "evaluator", "record": "recorder", "tracker": "tracker"}
 _GROUP_OF = {kind: group for group, kind in GROUP_KINDS.items()}
 # ConfigStore group under which the schemas are stored: ``schema/morph/legged``. A group of
 # its own, so that a config group's options stay exactly its option files.

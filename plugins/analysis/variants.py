@@ -9,7 +9,7 @@ every variant has its own reference and its own family of tests.
 
 Never variant keys: ``seed``, ``growth.until`` and ``morph`` (the study's own dimensions),
 ``hydra`` (where and how jobs ran) and the ``ignore`` setting's keys (settings that do not
-change a run's result: progress, recording, evaluator). ``growth`` keys are compared among
+change a run's result: progress, recording, tracking, evaluator). ``growth`` keys are compared among
 the growth runs only: the reference grows nothing, so ``growth=none`` against
 ``growth=linear`` is not a variant.
 """
@@ -22,7 +22,8 @@ from morphdev.config import ConfigError
 
 NONE = "-"  # the value of a key a run does not have
 STUDY_KEYS = ("seed", "growth.until", "morph")
-DEFAULT_IGNORE = ("progress", "record", "evaluator")  # how a run is shown, recorded and spread over cores
+# how a run is shown, recorded, tracked and spread over cores
+DEFAULT_IGNORE = ("progress", "record", "tracker", "evaluator")
 
 
 def is_growth(key: str) -> bool:
