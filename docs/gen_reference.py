@@ -39,7 +39,7 @@ INTERFACES = ("morphdev.morphology:Morphology", "morphdev.growth:GrowthSchedule"
               "morphdev.development:Development",
               "morphdev.simulator:Simulator", "morphdev.learner:Learner", "morphdev.learner:Candidates",
               "morphdev.evaluator:Evaluator", "morphdev.analyze:Analyzer", "morphdev.recorder:Recorder",
-              "morphdev.plugins:Registry")
+              "morphdev.tracker:Tracker", "morphdev.plugins:Registry")
 RUN = "morphdev.run:Run"
 
 # The data model's classes, in the order reference/body.md documents them.
@@ -127,7 +127,8 @@ def _options(group: str) -> dict[str, dict]:
                 except Exception as err:
                     _problem(f"config reference: {group}={option} does not compose: {str(err).splitlines()[0]}")
                     continue
-                out[option] = OmegaConf.to_container(cfg[group], resolve=True)
+                # an option adding no section (tracker=none) sets nothing
+                out[option] = OmegaConf.to_container(cfg[group], resolve=True) if group in cfg else {}
     finally:
         GlobalHydra.instance().clear()
     return out
@@ -170,6 +171,9 @@ def config_reference() -> str:
         for option, data in options.items():
             by_name.setdefault(data.get("name", "?"), []).append(option)
             if group == "record":
+                continue
+            if not data:
+                out.append(f"| `{group}={option}` | (none) | adds nothing to the config: no {kind} |")
                 continue
             try:
                 schema = registry.entry(kind, data.get("name", "?")).config

@@ -23,7 +23,8 @@ def morphdev_register(registry) -> None:
 
     Call ``registry.add(kind, name, factory, config=SchemaDataclass)`` for each thing the
     plugin provides. ``kind`` is one of ``registry.KINDS``: ``morphology``, ``growth``,
-    ``simulator``, ``learner``, ``evaluator``, ``analyzer``, ``recorder``. ``factory`` is
+    ``development``, ``simulator``, ``learner``, ``evaluator``, ``analyzer``, ``recorder``,
+    ``tracker``. ``factory`` is
     called as the kind's interface documents (e.g. ``Simulator(config, episode)``), with
     ``config`` an instance of the schema dataclass, already validated. Return nothing.
     Importing heavy libraries (engines, torch) inside the factory, not at module level, keeps
@@ -50,7 +51,8 @@ def morphdev_run_start(run) -> None:
     ``run.register(obj)``: it then gets this run's generation hooks and ``morphdev_run_end``
     (not this call), and is unregistered when the run ends. The core registers its own
     outputs so (history.csv, best.json, checkpoint.json, summary.json, the progress lines);
-    the rerun recorder registers itself when ``record.name`` is ``rerun``. Return nothing.
+    the rerun recorder registers itself when ``record.name`` is ``rerun``, a tracker when the
+    ``tracker`` group names it. Return nothing.
     """
 
 

@@ -27,8 +27,9 @@ class TensorBoardConfig:
 class MlflowConfig:
     """One MLflow run per morphdev run: params, metrics per generation, best.json and figures."""
 
-    uri: str = bounded("", help="tracking URI (file:, sqlite:, http(s): ...) or a directory; empty: the "
-                                "store mlruns/ in the sweep directory (a single run: in its run directory)")
+    uri: str = bounded("", help="tracking URI (sqlite:///<file>, http(s)://<server>, ...) or a directory (a "
+                                "SQLite store in it); empty: the store mlruns/ in the sweep directory (a single "
+                                "run: in its run directory)")
     experiment: str = bounded("", help="experiment name; empty: the sweep directory's path (a single run: "
                                        "morphdev)")
 

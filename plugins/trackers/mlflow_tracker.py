@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import getpass
 import tempfile
 import time
 from pathlib import Path
@@ -145,7 +146,8 @@ class MlflowTracker(Tracker):
         params = run_params(run)
         if self.run_id is None:
             overrides = job_overrides(self.run_dir)
-            tags = {"morphdev.run_dir": str(self.run_dir.resolve()), "morphdev.overrides": " ".join(overrides),
+            tags = {"mlflow.user": getpass.getuser(), "mlflow.source.name": "python -m morphdev",
+                    "morphdev.run_dir": str(self.run_dir.resolve()), "morphdev.overrides": " ".join(overrides),
                     "mlflow.note.content": f"morphdev run {_shown(self.run_dir)}"
                                            + (f": {' '.join(overrides)}" if overrides else "")}
             if sweep is not None:

@@ -10,7 +10,7 @@ TensorFlow); read back on a resume with tensorboard's own ``EventAccumulator``.
 - at the end: the figures as images (``figures/run``, ...) at the last generation, and the
   session's end (status success) when the run finished.
 
-Each session writes its own event file (the process id in its name); a resumed run writes
+Each session writes its own event file; a resumed run writes
 only the generations and scalars the earlier files lack (:class:`morphdev.tracker.Tracker`).
 ``tensorboard --logdir <run dir>`` shows one run, ``--logdir <sweep dir>`` every job of a sweep.
 """
@@ -64,8 +64,10 @@ class TensorBoardTracker(Tracker):
 
         self.logdir = self.run_dir / self.config.dir
         held, has_hparams = read_back(self.logdir)
-        # The pid keeps a resumed session's file apart from one started in the same second.
-        self.writer = SummaryWriter(logdir=str(self.logdir), filename_suffix=f".{os.getpid()}")
+        # A file name of its own for each session (TensorBoard's names only carry the second
+        # and the host): the process and how many files there are.
+        files = len(list(self.logdir.glob("*tfevents*"))) if self.logdir.is_dir() else 0
+        self.writer = SummaryWriter(logdir=str(self.logdir), filename_suffix=f".{os.getpid()}.{files}")
         if not has_hparams:
             from tensorboardX.summary import hparams
 
