@@ -36,6 +36,7 @@ nav:
   - Home: index.md
   - Getting started: getting-started.md
   - Watching gaits: watching.md
+  - "Trackers: TensorBoard, MLflow": trackers.md
   - Concepts: concepts.md
   - Development: development.md
   - Reliability: reliability.md

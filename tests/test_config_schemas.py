@@ -106,7 +106,7 @@ def test_composed_config_unchanged(composed, line):
 
 # Options and groups added after the fixture was made: new choices change nothing that ran before.
 ADDED_OPTIONS = {"growth": {"constant"}, "sim": {"ode"}, "experiment": {"development_study"}}
-ADDED_GROUPS = ("development",)
+ADDED_GROUPS = ("development", "tracker")
 
 
 def _help_rows(text: str) -> list[str]:

@@ -4,7 +4,8 @@ import sys
 
 import pytest
 
-HEAVY = ["mujoco", "pybullet", "dartpy", "neat", "MultiNEAT", "torch", "cma", "rerun", "ray"]
+HEAVY = ["mujoco", "pybullet", "dartpy", "neat", "MultiNEAT", "torch", "cma", "rerun", "ray", "mlflow", "tensorboard",
+         "tensorboardX"]
 
 
 @pytest.mark.slow

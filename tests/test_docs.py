@@ -33,7 +33,7 @@ def text_of(html: Path) -> str:
 @pytest.mark.slow
 def test_every_page_of_the_nav_is_built(site):
     for page in ("getting-started", "concepts", "configuration", "plugins", "morphology", "backends",
-                 "learners", "study", "reference/configuration", "reference/hooks", "reference/body",
+                 "learners", "study", "trackers", "reference/configuration", "reference/hooks", "reference/body",
                  "reference/api"):
         assert (site / page / "index.html").is_file(), page
 
@@ -45,7 +45,7 @@ def test_configuration_reference_lists_every_builtin_key(site):
     text = text_of(site / "reference" / "configuration" / "index.html")
     assert "<!-- morphdev:" not in text
     group = {"simulator": "sim", "morphology": "morph", "growth": "growth", "learner": "learner",
-             "evaluator": "evaluator", "recorder": "record"}
+             "evaluator": "evaluator", "recorder": "record", "tracker": "tracker"}
     checked = 0
     for entry in get_registry().entries():
         if entry.distribution != "morphdev" or entry.kind not in group or entry.config is None:
