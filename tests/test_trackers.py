@@ -325,6 +325,18 @@ def test_bad_tracker_settings_are_refused_in_one_line(tmp_path, args, line):
     assert out.stderr.strip() == f"morphdev: error: {line}"
 
 
+@pytest.mark.slow
+def test_a_store_that_cannot_be_opened_stops_the_run_in_one_line(tmp_path):
+    out = run_cli(*ARGS, "tracker=mlflow", "tracker.uri=sqlite:////proc/morphdev/mlflow.db",
+                  f"hydra.run.dir={tmp_path / 'run'}", cwd=tmp_path, env=ENV)
+    assert out.returncode == 2
+    assert out.stderr.strip() == (
+        "morphdev: error: tracker=mlflow: cannot open its store: FileNotFoundError: [Errno 2] No such file or "
+        "directory: '/proc/morphdev'")
+    assert not (tmp_path / "run" / "checkpoint.json").exists()
+
+
+@pytest.mark.slow
 def test_tracker_none_adds_nothing_and_the_tracker_is_not_in_the_fingerprint():
     from omegaconf import OmegaConf
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from morphdev import hookimpl
+from morphdev.config import ConfigError
 
 from .config import MlflowConfig, TensorBoardConfig
 
@@ -43,5 +44,11 @@ def morphdev_config_dirs():
 def morphdev_run_start(run):
     """Track the run when its ``tracker`` group picks one of these trackers."""
     name = run.plan.names.get("tracker")
-    if name in TRACKERS:
+    if name not in TRACKERS:
+        return
+    try:
         TRACKERS[name](run.plan.configs["tracker"], run=run).attach(run)
+    except Exception as err:  # a store that cannot be opened: one line, before any generation
+        text = str(err).strip().splitlines()
+        raise ConfigError(f"tracker={name}: cannot open its store: {type(err).__name__}: "
+                          f"{text[0] if text else 'no message'}") from None
