@@ -149,8 +149,8 @@ def test_tracked_runs_have_the_untracked_runs_history(plain, tb_run, ml_sweep):
 @pytest.mark.slow
 def test_mlflow_has_the_sweep_as_one_experiment_with_a_run_per_job(ml_sweep, tmp_path):
     client = mlflow_client(ml_sweep / "mlruns")
-    (experiment,) = [e for e in client.search_experiments() if e.name != "Default"]
-    assert experiment.name == "sweep"  # the sweep directory, relative to where it ran
+    experiment = client.get_experiment_by_name("sweep")  # the sweep directory, relative to where it ran
+    assert experiment is not None, [e.name for e in client.search_experiments()]
     runs = {r.info.run_name: r for r in client.search_runs([experiment.experiment_id])}
     assert sorted(runs) == ["0: seed=3", "1: seed=4"]
     for job, name in (("0", "0: seed=3"), ("1", "1: seed=4")):
@@ -212,6 +212,19 @@ def test_the_mlflow_ui_serves_the_sweeps_run(ml_sweep):
         assert metrics["fitness/best"] == float(history(ml_sweep / "1")[-1]["best"])
         status, best = _get(f"{base}/get-artifact?path=best.json&run_uuid={run_id}")
         assert json.loads(best) == json.loads((ml_sweep / "1" / "best.json").read_text())
+        # a run tracked through the server (tracker.uri=http://...), its artifacts uploaded to it
+        served = ml_sweep.parent / "served"
+        out = run_cli(*ARGS, "seed=3", "tracker=mlflow", f"tracker.uri={base}", "tracker.experiment=over http",
+                      f"hydra.run.dir={served}", cwd=ml_sweep.parent, env=ENV)
+        assert out.returncode == 0, out.stderr[-3000:]
+        from mlflow.tracking import MlflowClient
+
+        client = MlflowClient(tracking_uri=base)
+        (run,) = client.search_runs([client.get_experiment_by_name("over http").experiment_id])
+        assert run.info.status == "FINISHED"
+        assert run.info.run_name == "served"  # its directory, relative to where it ran
+        assert_holds_history_once(mlflow_metrics(client, run.info.run_id), history(served))
+        assert {a.path for a in client.list_artifacts(run.info.run_id)} >= {"best.json", "figures"}
     finally:
         os.killpg(server.pid, signal.SIGTERM)  # the server and its uvicorn worker: this test's own group
         try:
