@@ -104,9 +104,11 @@ def tb_run(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def ml_sweep(tmp_path_factory):
-    """A sweep of two jobs (seed=3,4) tracked in MLflow, in the sweep directory's store."""
+    """A sweep of two jobs (seed=3,4) tracked in MLflow, in the sweep directory's store; the
+    jobs run side by side, so both open the new store at once."""
     sweep = tmp_path_factory.mktemp("ml") / "sweep"
-    out = run_cli("-m", *ARGS, "seed=3,4", "tracker=mlflow", f"hydra.sweep.dir={sweep}", cwd=sweep.parent, env=ENV)
+    out = run_cli("-m", *ARGS, "seed=3,4", "tracker=mlflow", "hydra/launcher=joblib", "hydra.launcher.n_jobs=2",
+                  f"hydra.sweep.dir={sweep}", cwd=sweep.parent, env=ENV)
     assert out.returncode == 0, out.stderr[-3000:]
     # the store beside the jobs is no job of the sweep
     assert out.stdout.splitlines()[-1].startswith(f"morphdev: sweep done: 2 of 2 runs finished in {sweep}")

@@ -138,9 +138,9 @@ class MlflowTracker(Tracker):
 
         sweep = sweep_dir(self.run_dir)
         self.uri = tracking_uri(self.config.uri, sweep or self.run_dir)
-        self.client = MlflowClient(tracking_uri=self.uri)
         name = self.config.experiment or (_shown(sweep) if sweep is not None else SINGLE_RUN_EXPERIMENT)
         with store_lock(self.uri):
+            self.client = MlflowClient(tracking_uri=self.uri)  # creates a new database's tables
             self.run_id = self._continued()
             experiment = self._experiment(name) if self.run_id is None else None
         params = run_params(run)
