@@ -34,12 +34,13 @@ from . import hookspecs
 from .config import ConfigError, validate_section
 
 KINDS = ("morphology", "growth", "development", "simulator", "learner", "evaluator", "analyzer", "recorder",
-         "descriptor")
+         "descriptor", "tracker")
 # The config group that picks a part of each kind, in a run's order; ``record`` may be
-# ``false`` (no recorder). The analyzer has none: ``python -m morphdev.analyze`` configures it.
+# ``false`` (no recorder) and ``tracker`` absent (``tracker=none``, the default). The analyzer
+# has none: ``python -m morphdev.analyze`` configures it.
 GROUP_KINDS = {"sim": "simulator", "morph": "morphology", "growth": "growth", "development": "development",
                "learner": "learner",
-               "evaluator": "evaluator", "record": "recorder"}
+               "evaluator": "evaluator", "record": "recorder", "tracker": "tracker"}
 # Kinds configured inside another part's section, by a config group nested in its group:
 # a learner's behaviour descriptor is ``learner/descriptor=<option>`` (keys learner.descriptor.*).
 NESTED_GROUPS = {"descriptor": "learner/descriptor"}

@@ -107,8 +107,8 @@ def test_composed_config_unchanged(composed, line):
 # Options and groups added after the fixture was made: new choices change nothing that ran before.
 ADDED_OPTIONS = {"growth": {"constant"}, "sim": {"ode"}, "experiment": {"development_study"},
                  "learner": {"mapelites"}}
-# the development group; learner=mapelites's descriptor, a group nested in learner's
-ADDED_GROUPS = ("development", "learner/descriptor")
+# the development group; learner=mapelites's descriptor, a group nested in learner's; the tracker group
+ADDED_GROUPS = ("development", "learner/descriptor", "tracker")
 
 
 def _help_rows(text: str) -> list[str]:
