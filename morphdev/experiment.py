@@ -105,6 +105,7 @@ def check_development(p: Plan) -> None:
     keys). Builds the morphology, schedule and development, which import no engine and
     simulate nothing."""
     morphology = make_part(p, "morphology", "morph")
+    morphology_facts(morphology, p.names["morph"])
     for stage in (0.0, 1.0):
         check_body(morphology.body(stage), f"morphology {p.names['morph']} at stage {stage:g}")
     development = build_development(p, morphology, make_part(p, "growth", "growth"))
@@ -173,7 +174,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
     try:
         parts = build_parts(p)
         evaluator = parts[3]
-        run = Run(p, out, fp, parts, _description(p, options, parts[1]), get_plugin_manager())
+        run = Run(p, out, fp, parts, _description(p, options, parts[0], parts[1]), get_plugin_manager())
         if saved is not None:
             run.rows, run.evaluations, run.best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
             run.best, run.wall_before = saved.get("best"), float(saved.get("wall_s", 0.0))
@@ -291,24 +292,43 @@ def _last_saved(run: Run | None, saved: dict | None) -> int:
     return saved["generation"] if saved is not None else -1
 
 
-def _description(p: Plan, options: dict, growth) -> dict:
+# The keys of best.json and summary.json that the run writes itself: a morphology's
+# description() may not set them.
+RUN_DESCRIPTION_KEYS = frozenset({
+    "growth", "development", "options", "names", "experiment",  # the run's description
+    "learner", "fitness", "generation", "stage", "sim", "controller",  # best.json
+    "final_best", "best_ever", "generations", "seed", "evaluations", "unstable", "wall_s", "final_stage",
+    "versions",  # summary.json
+})
+
+
+def morphology_facts(morphology, name: str) -> dict:
+    """The morphology's :meth:`~morphdev.morphology.Morphology.description`, refused
+    (``ConfigError``, one line) where it would set a key the run writes itself."""
+    facts = dict(morphology.description() or {})
+    own = {"morph", "morph_plugin", morphology.quantity.name}
+    taken = sorted(str(k) for k in facts if k in RUN_DESCRIPTION_KEYS or k in own or str(k).startswith("final_"))
+    if taken:
+        raise ConfigError(f"morphology {name}: description() sets {', '.join(taken)}, which the run writes "
+                          "itself into best.json and summary.json; give those facts other names")
+    return facts
+
+
+def _description(p: Plan, options: dict, morphology, growth) -> dict:
     """What a reader of best.json and summary.json needs to know the run without its config.
 
     ``options`` (the config group choices, ``morph: octopod``) and ``names`` (the registered
     plugin building each part, ``morph: legged``) get the same groups in the same order;
     ``morph`` is the option and ``morph_plugin`` the plugin. A run given no options (built
     in-process, not by Hydra) has none to name: they are null there, never the plugin's
-    name (an option of a group and a plugin of its kind are two name spaces).
+    name (an option of a group and a plugin of its kind are two name spaces). What else
+    names the body is the morphology's own :meth:`~morphdev.morphology.Morphology.description`.
     """
     groups = [g for g in GROUP_KINDS if g in p.names]
     # ``record`` is a section of config.yaml, not a group: the recorder it names is the choice.
     chosen = {g: options.get(g, p.names[g] if g == "record" else None) for g in groups}
-    morph_cfg = p.configs["morph"]
     body = {"morph": chosen["morph"], "morph_plugin": p.names["morph"]}
-    if getattr(morph_cfg, "legs", None) is not None:
-        body["legs"] = morph_cfg.legs
-    if getattr(morph_cfg, "grows", None) is not None:
-        body["grows"] = morph_cfg.grows
+    body.update(morphology_facts(morphology, p.names["morph"]))
     schedule = dataclasses.asdict(p.configs["growth"]) if dataclasses.is_dataclass(p.configs["growth"]) else {}
     grow = {"option": chosen["growth"], **schedule, "ends_at": int(growth.ends_at())}
     dev_cfg = p.configs["development"]

@@ -66,6 +66,13 @@ class Morphology(ABC):
         hi = np.asarray(self.body(1.0).growth_setpoints, dtype=float)
         return lo + np.asarray(stages, dtype=float) * (hi - lo)
 
+    def description(self) -> dict:
+        """Facts about this morphology for a reader of a run's best.json and summary.json
+        (plain data, e.g. the legged family's ``{"legs": 4, "grows": "leg_length"}``), placed
+        beside ``morph`` and ``morph_plugin``; by default none. The run's own keys (``morph``,
+        ``growth``, ``development``, ...) cannot be set here."""
+        return {}
+
     def start_heights(self, stages: np.ndarray) -> np.ndarray:
         """The root's start height (m) of bodies whose growth joints start at per-joint
         stages ``stages`` [P, G]: [P].

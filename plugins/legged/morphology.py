@@ -54,6 +54,10 @@ class LeggedMorphology(Morphology):
         c = self.config
         return c.max_torque * self._scale(stage, "torque", c.torque_start_fraction)
 
+    def description(self) -> dict:
+        """The leg count and what grows, for best.json and summary.json."""
+        return {"legs": self.config.legs, "grows": self.config.grows}
+
     def growth_quantity(self, stage: float) -> float:
         """Leg length in the paper's sense (m): femur + tibia + extension."""
         return 2 * self.config.segment_length + self.extension(stage)

@@ -1,7 +1,8 @@
 """neat-python objects <-> plain data (JSON), without pickle.
 
 neat-python 2.0.0 checkpoints with pickle, and pickling its config consumes a node id
-(DESIGN.md, known pitfalls), so a pickled run diverges from an unpickled one. Here every
+(``DefaultGenomeConfig.__getstate__`` takes ``next()`` of the live node counter to store it),
+so a pickled run diverges from an unpickled one. Here every
 piece of state is read into lists and dicts, and counters are read by taking their next
 value and putting a fresh counter starting at that same value back in place: the live
 objects continue exactly as if nothing had been read.
