@@ -51,3 +51,52 @@ def test_wheel_holds_the_config_tree_and_runs(wheel_python, tmp_path):
                           f"hydra.run.dir={run}"], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert out.returncode == 0, out.stderr
     assert (run / "history.csv").exists() and (run / ".hydra" / "config.yaml").exists()
+
+
+# What a pip install with --no-build-isolation needs from the test venv: pip and setuptools.
+INSTALLERS = ("pip", "setuptools", "_distutils_hack", "pkg_resources")
+
+
+def _fresh_venv(tmp: Path, name: str) -> Path:
+    """A new venv without pip that sees only the test venv's pip and setuptools (links in a
+    folder of their own on its path): nothing of morphdev is installed in it."""
+    venv = tmp / name
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    target = next((venv / "lib").glob("python3*/site-packages"))
+    tools = tmp / f"{name}-installers"
+    tools.mkdir()
+    for where in (Path(p) for p in site.getsitepackages() if "site-packages" in p):
+        for item in where.iterdir():
+            top = item.name.split("-")[0] if item.name.endswith(".dist-info") else item.name
+            if top in INSTALLERS and not (tools / item.name).exists():
+                (tools / item.name).symlink_to(item)
+    (target / "zz_installers.pth").write_text(f"{tools}\n")
+    return venv / "bin" / "python"
+
+
+@pytest.mark.slow
+def test_a_fresh_editable_install_prints_no_packaging_warning(tmp_path):
+    """``pip install -e .`` into a fresh venv prints a few lines and no warning; verbose (pip
+    then shows what setuptools prints while it builds), not one warning line either."""
+    import os
+
+    # A user's shell: no pip configuration of this machine's, bytecode written (setuptools
+    # warns when it is switched off).
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PIP_") and k != "PYTHONDONTWRITEBYTECODE"}
+    env["PIP_CONFIG_FILE"] = os.devnull
+    env["PIP_DISABLE_PIP_VERSION_CHECK"] = "1"
+    def install(venv: str, *flags: str) -> list[str]:
+        python = _fresh_venv(tmp_path, venv)
+        out = subprocess.run([str(python), "-m", "pip", "install", "--no-deps", "--no-build-isolation", "-e", str(ROOT),
+                              *flags], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+        assert out.returncode == 0, out.stderr[-3000:]
+        return (out.stdout + out.stderr).splitlines()
+
+    shown = install("plain")
+    # pip's own progress: obtaining, three build steps (started, finished), the wheel, installing
+    assert shown[-1].startswith("Successfully installed morphdev") and len(shown) <= 16, "\n".join(shown)
+    assert not any("warning" in line.lower() for line in shown), "\n".join(shown)
+    verbose = install("verbose", "-v")
+    assert any("running build_py" in line for line in verbose), "\n".join(verbose[-40:])
+    warnings = [line for line in verbose if "warning" in line.lower() or "deprecat" in line.lower()]
+    assert not warnings, "\n".join(warnings[:20])

@@ -10,7 +10,8 @@ structure (growth changes only start states, limits and caps, given to it by
 :func:`~.model.pose`) and every episode starts from ``restoreState``, far cheaper than a
 reload.
 
-pybullet is imported inside the class, so importing this module stays cheap.
+pybullet is imported inside the class, so importing this module stays cheap, and without
+the build banner its C module prints (:mod:`.quiet`).
 """
 from __future__ import annotations
 
@@ -24,6 +25,7 @@ from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simu
 
 from .config import PybulletConfig
 from .model import SETTABLE, Model, load, pose
+from .quiet import pybullet_module
 from .urdf import body_to_urdf
 
 def _rotate(q: tuple, v: np.ndarray) -> np.ndarray:
@@ -55,7 +57,7 @@ class PybulletSimulator(Simulator):
 
     def __init__(self, config: PybulletConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or PybulletConfig(), episode or EpisodeConfig())
-        import pybullet
+        pybullet = pybullet_module()  # without its build banner (.quiet)
 
         self._p = pybullet
         self._cid = pybullet.connect(pybullet.DIRECT)
