@@ -1,8 +1,9 @@
 """A run's directory: history.csv, best.json, summary.json, written so a reader never sees half a file.
 
 One writer per directory: :func:`locked` holds an exclusive ``flock`` on ``.morphdev.lock``
-for the run's life. The kernel drops the lock when its holder dies (even by ``kill -9``), so
-a stale lock never needs cleaning up. A write that fails (disk full, quota, I/O error) raises
+for the run's life and removes the file when the run ends. The kernel drops the lock when
+its holder dies (even by ``kill -9``, which leaves the file), so a stale lock never needs
+cleaning up. A write that fails (disk full, quota, I/O error) raises
 :class:`WriteFailed` naming the file, and leaves the file as it was before the write.
 """
 from __future__ import annotations
@@ -120,42 +121,68 @@ def lock(path: Path) -> bool:
     """Lock run directory ``path`` (created if missing) for this process; RunDirBusy if taken.
 
     Returns False if this process held the lock already, True if it took it now. The lock
-    file keeps the holder's pid and host, for the message another process gets.
+    file keeps the holder's pid and host, for the message another process gets; the holder
+    removes it when it lets go (:func:`unlock`), so a directory with a ``.morphdev.lock`` is
+    one a process is running, or one whose process was killed (``kill -9``: the kernel let go
+    of the lock, and the next run takes it).
     """
     key = Path(path).resolve()
     if key in _held or fcntl is None:
         return False
     key.mkdir(parents=True, exist_ok=True)
-    fd = os.open(key / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+    file = key / LOCK_FILE
+    while True:
+        fd = os.open(file, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+            os.close(fd)
+            who = f"pid {holder[0]} on {holder[1]}" if len(holder) >= 2 else "pid unknown"
+            raise RunDirBusy(key, who) from None
+        if _is_at(fd, file):
+            break
+        # The holder removed the file as it let go, after this process opened it: the lock
+        # taken is on a file no longer there. Lock the one at the path now.
         os.close(fd)
-        who = f"pid {holder[0]} on {holder[1]}" if len(holder) >= 2 else "pid unknown"
-        raise RunDirBusy(key, who) from None
     os.ftruncate(fd, 0)
     os.pwrite(fd, f"{os.getpid()} {socket.gethostname()}\n".encode(), 0)
     _held[key] = fd
     return True
 
 
+def _is_at(fd: int, file: Path) -> bool:
+    """Whether the open file ``fd`` is the one at ``file`` (not one removed since it was opened)."""
+    try:
+        here, there = os.fstat(fd), os.stat(file)
+    except OSError:
+        return False
+    return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
+
+
 def unlock(path: Path) -> None:
-    """Release the lock this process holds on ``path`` (no-op if it holds none)."""
-    fd = _held.pop(Path(path).resolve(), None)
+    """Release the lock this process holds on ``path`` and remove its file (no-op if it holds none).
+
+    The file is removed while the lock is held, so no other process can hold a lock on it
+    then; one that opened it before and locks it after finds it gone and locks a new one.
+    """
+    key = Path(path).resolve()
+    fd = _held.pop(key, None)
     if fd is not None:
+        with contextlib.suppress(OSError):
+            os.unlink(key / LOCK_FILE)
         os.close(fd)  # closing the only descriptor releases the flock
 
 
 @contextlib.contextmanager
 def locked(path: Path) -> Iterator[None]:
-    """Hold ``path``'s lock in the block; one taken earlier by this process is kept after it."""
-    took = lock(path)
+    """Hold ``path``'s lock in the block (taken now, or kept from earlier in this process);
+    let go of it, and remove its file, when the block ends: the run is over."""
+    lock(path)
     try:
         yield
     finally:
-        if took:
-            unlock(path)
+        unlock(path)
 
 
 class RunDir:
