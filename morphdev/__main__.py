@@ -53,7 +53,9 @@ def hydra_app(cfg: DictConfig) -> float:
     except ConfigError as err:
         fail(str(err))
     except RunDirBusy as err:
-        fail(str(err), EXIT_BUSY)
+        from .resume import BUSY_GIVEN, BUSY_SWEEP
+
+        fail(err.advised(BUSY_SWEEP if sweep else BUSY_GIVEN), EXIT_BUSY)
     return summary["final_best"]
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from .config import ConfigError, FixedValue, close_match
 from .exits import fail
 from .plugins import GROUP_KINDS, SCHEMA_GROUP, get_registry
-from .resume import check_writable, guard_run_dir, run_dir_for, sweep_dir_for
+from .resume import check_writable, guard_run_dir, run_dir_for, run_dir_given, sweep_dir_for
 
 # The package of the primary config (conf/config.yaml, the presets).
 CONFIG_MODULE = "morphdev_conf"
@@ -88,9 +88,10 @@ def precheck(argv: list[str], fresh: bool = False) -> tuple[list[str], str | Non
             _validate(compose, cfg, overrides, loader)
             if info:
                 return argv, None
+            given = run_dir_given(cfg, parsed)
             run_dir, argv = run_dir_for(argv, cfg, parsed, fresh)
             check_writable(run_dir)
-            guard_run_dir(run_dir, cfg)
+            guard_run_dir(run_dir, cfg, given)
             return argv, None
     finally:
         GlobalHydra.instance().clear()

@@ -40,6 +40,11 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
 def recording_of(source: Path) -> Path:
     """The .rrd file of ``source`` (a run directory or the file itself)."""
     if source.is_dir():
+        from .rundir import sweep_instead_of_run
+
+        sweep = sweep_instead_of_run(source)
+        if sweep:
+            fail(sweep)
         path = source / "recording.rrd"
         if not path.exists():
             fail(f"{source}: no recording.rrd (the run was made with record=false, or has not recorded yet)")

@@ -212,6 +212,11 @@ def main(argv: list[str] | None = None) -> int:
         run_dir = Path(rest.pop(0))
         if not run_dir.is_dir():
             fail(f"{run_dir}: no such run directory")
+        from .rundir import sweep_instead_of_run
+
+        sweep = sweep_instead_of_run(run_dir)
+        if sweep:
+            fail(sweep)
     stage, overrides = _stage_and_overrides(rest)
     if args.targets is not None:
         from .replay_targets import replay_targets

@@ -32,13 +32,30 @@ def read_targets(path: Path, names: list[str]) -> np.ndarray:
         fail(f"{path}: the header must name each control once: missing {missing or 'none'}, "
              f"unknown {unknown or 'none'} (the controls, in order: {', '.join(names)})")
     order = [header.index(n) for n in names]
-    try:
-        data = np.array([[float(r[i]) for i in order] for r in rows[1:] if r], dtype=float)
-    except (ValueError, IndexError) as err:
-        fail(f"{path}: every row needs {len(header)} numbers (radians): {err}")
+    data = []
+    for line, row in enumerate(rows[1:], start=2):
+        if not row:
+            continue
+        if len(row) != len(header):
+            fail(f"{path}: row {line} has {len(row)} number{'s' if len(row) != 1 else ''}; every row needs "
+                 f"{len(header)}, one per column of the header (radians)")
+        try:
+            data.append([float(row[i]) for i in order])
+        except ValueError:
+            bad = next(i for i in order if not _is_number(row[i]))
+            fail(f"{path}: row {line}, column {header[bad]}: {row[bad].strip()!r} is not a number (radians)")
+    data = np.array(data, dtype=float)
     if data.size == 0 or not np.all(np.isfinite(data)):
         fail(f"{path}: needs at least one row of finite numbers (radians)")
     return data
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def replay_targets(path: Path, overrides: list[str], stage: float) -> dict:

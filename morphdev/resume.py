@@ -85,12 +85,18 @@ def _set_here(parsed, key: str) -> bool:
     return any(ov.key_or_group == key for ov in parsed)
 
 
+def run_dir_given(cfg, parsed) -> bool:
+    """Whether the single run's directory is fixed (``hydra.run.dir``, on the command line or
+    in a preset) rather than a new one per command (a ``${now:...}`` pattern)."""
+    return _set_here(parsed, "hydra.run.dir") or _pattern_root(_raw(cfg, "run")) is None
+
+
 def run_dir_for(argv: list[str], cfg, parsed, fresh: bool) -> tuple[str, list[str]]:
     """The single run's directory, and ``argv`` with it fixed (Hydra would evaluate a pattern again)."""
     from . import checkpoint
 
     run_dir = str(cfg.hydra.run.dir)
-    where = None if _set_here(parsed, "hydra.run.dir") else _pattern_root(_raw(cfg, "run"))
+    where = None if run_dir_given(cfg, parsed) else _pattern_root(_raw(cfg, "run"))
     if where is None:
         if fresh and (Path(run_dir) / checkpoint.FILE).exists():
             fail(f"resume=new: {run_dir} holds a run already; choose another hydra.run.dir, "
@@ -165,11 +171,19 @@ def _sweep_jobs(cfg, task: list[str], loader) -> int:
         return 0
 
 
-def guard_run_dir(run_dir: str, cfg) -> None:
+#: How to run beside a busy directory, by where it came from (``RunDirBusy.advised``).
+BUSY_CHOSEN = "start a fresh run beside it: the same command with resume=new"
+BUSY_GIVEN = "run elsewhere: give another hydra.run.dir"
+BUSY_SWEEP = "run the sweep elsewhere: give another hydra.sweep.dir"
+
+
+def guard_run_dir(run_dir: str, cfg, given: bool = True) -> None:
     """An existing run directory: take its lock for this process and check its files.
 
     Before Hydra writes ``.hydra/`` or its log there: a second writer, a corrupt file or a
-    checkpoint of another config is refused (one line) with the directory as it was. A sweep's
+    checkpoint of another config is refused (one line) with the directory as it was; a busy
+    directory's line says how to run beside it (``given``: the directory came from
+    ``hydra.run.dir``, where ``resume=new`` is refused, else the command chose it). A sweep's
     jobs skip this; each locks and checks its own directory when it starts.
     """
     from . import checkpoint, rundir
@@ -180,7 +194,7 @@ def guard_run_dir(run_dir: str, cfg) -> None:
     try:
         rundir.lock(path)
     except rundir.RunDirBusy as err:
-        fail(str(err), EXIT_BUSY)
+        fail(err.advised(BUSY_GIVEN if given else BUSY_CHOSEN), EXIT_BUSY)
     try:
         checkpoint.inspect(path, checkpoint.fingerprint(_task_config(cfg)))
     except ConfigError as err:

@@ -51,12 +51,20 @@ class WriteFailed(Exception):
 
 
 class RunDirBusy(Exception):
-    """Another process holds the run directory's lock."""
+    """Another process holds the run directory's lock.
+
+    ``str()`` is the one line a command prints; :meth:`advised` words its way out for where
+    the directory came from (chosen by the command, or given with ``hydra.run.dir``).
+    """
 
     def __init__(self, path: Path, holder: str):
         self.path, self.holder = Path(path), holder
-        super().__init__(f"run directory {self.path} is in use by another morphdev process ({holder}); "
-                         "wait for it to end or stop it, or run elsewhere (resume=new, or another hydra.run.dir)")
+        super().__init__(self.advised("run elsewhere: give another hydra.run.dir (a sweep: hydra.sweep.dir)"))
+
+    def advised(self, elsewhere: str) -> str:
+        """The line, ending with ``elsewhere``: how to run without waiting."""
+        return (f"run directory {self.path} is in use by another morphdev process ({self.holder}); "
+                f"wait for it to end or stop it, or {elsewhere}")
 
 
 def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
@@ -262,6 +270,36 @@ def finished(run: Path) -> bool:
         return (run / "summary.json").stat().st_mtime >= (run / "checkpoint.json").stat().st_mtime
     except OSError:
         return False
+
+
+def runs_in(folder: Path) -> list[Path]:
+    """The run directories (they hold ``.hydra/``) directly inside ``folder``, in natural order
+    (``2`` before ``10``)."""
+    try:
+        found = [d for d in Path(folder).iterdir() if (d / ".hydra").is_dir()]
+    except OSError:
+        return []
+    return sorted(found, key=lambda d: [int(t) if t.isdigit() else t for t in d.name.replace("_", " ").split()])
+
+
+def sweep_instead_of_run(path: Path) -> str | None:
+    """The line a command that takes one run prints when ``path`` is a sweep (or a folder of
+    sweeps) instead: which runs to give. None when ``path`` is not one."""
+    path = Path(path)
+    if (path / ".hydra").is_dir():
+        return None
+    runs = runs_in(path)
+    if runs:
+        named = ", ".join(str(r) for r in runs[:3]) + (" ..." if len(runs) > 3 else "")
+        return f"{path}: this is a sweep of {len(runs)} runs, not a run; give one of its runs: {named}"
+    sweeps = sorted(p.parent for p in path.glob("*/multirun.yaml")) or sorted(p.parent for p in path.glob("*/*/multirun.yaml"))
+    for sweep in sweeps:
+        runs = runs_in(sweep)
+        if runs:
+            many = len(sweeps) > 1
+            return (f"{path}: holds {len(sweeps)} sweep{'s' if many else ''}, not a run; give one of "
+                    f"{'their' if many else 'its'} runs, e.g. {runs[0]}")
+    return None
 
 
 def find_unfinished_sweep(root: Path, depth: int, task: list[str], jobs: int) -> tuple[Path, int] | None:

@@ -34,6 +34,11 @@ class PaperAnalyzer(Analyzer):
         cfg = self.config
         sources = [Path(sweep_dir)] if isinstance(sweep_dir, (str, Path)) else [Path(s) for s in sweep_dir]
         out_dir = Path(out_dir)
+        if len(sources) == 1 and (sources[0] / ".hydra").is_dir():
+            raise ConfigError(
+                f"{sources[0]}: one run, with no reference to compare it against (the analysis compares each growth "
+                f"setting with the reference growth.until={cfg.reference_until} over several seeds); analyze a sweep "
+                "that holds both, e.g. the one python -m morphdev -m growth.until=0,60 'seed=range(5)' writes")
         study = load_study(sources, cfg.by, cfg.ignore, cfg.reference_until, cfg.fill)
         runs, keys = study.runs, study.keys
         where = ", ".join(map(str, sources))
