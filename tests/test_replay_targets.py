@@ -46,7 +46,8 @@ def test_a_trot_file_scores_what_the_simulator_scores_in_any_column_order(tmp_pa
 @pytest.mark.parametrize("case,message", [
     ("wrong_robot", "unknown ['leg2l_swing'"),
     ("short", "10 rows, the episode has 30 control steps"),
-    ("text", "every row needs 8 numbers"),
+    ("text", "row 5, column leg0r_swing: 'fast' is not a number (radians)"),
+    ("ragged", "row 5 has 7 numbers; every row needs 8, one per column of the header (radians)"),
     ("nan", "finite numbers"),
     ("empty", "empty; it needs a header row"),
 ])
@@ -63,6 +64,8 @@ def test_bad_target_files_are_refused_in_one_line(tmp_path, case, message):
         rows[3][2] = "nan"
     elif case == "text":
         rows[3][2] = "fast"
+    elif case == "ragged":
+        rows[3] = rows[3][:7]
     write(tmp_path / "gait.csv", names, rows)
     if case == "empty":
         (tmp_path / "gait.csv").write_text("")
