@@ -188,11 +188,11 @@ def describe(data: Any) -> str:
 _FINGERPRINT = re.compile(r'"fingerprint":\s*"([0-9a-f]+)"')
 
 
-def find_unfinished(root: Path, depth: int, fp: str, generations: int) -> tuple[Path, dict] | None:
+def find_unfinished(root: Path, depth: int, fp: str, generations: int | None) -> tuple[Path, dict] | None:
     """The newest run directory ``depth`` levels under ``root`` that the same command continues.
 
     That is one whose checkpoint has fingerprint ``fp`` (the same config), whose own config
-    asked for the same ``generations``, whose learner state can be restored, and that is not
+    asked for the same ``generations`` (None: any), whose learner state can be restored, and that is not
     finished: its last checkpoint is newer than its summary.json, or it has none. Newest is
     by the checkpoint's time. Directories that cannot be read are not this command's: skipped.
     Returns the directory and its checkpoint, or None.
@@ -206,7 +206,8 @@ def find_unfinished(root: Path, depth: int, fp: str, generations: int) -> tuple[
                 continue  # finished, and not continued since
             with open(ckpt) as fh:  # the fingerprint is near the start: no need to parse a big file
                 head = _FINGERPRINT.search(fh.read(512))
-            if head is None or head.group(1) != fp or _configured_generations(run) != generations:
+            if head is None or head.group(1) != fp or (generations is not None
+                                                        and configured_generations(run) != generations):
                 continue
             data = load(run)
         except (OSError, ValueError, ConfigError):
@@ -219,7 +220,7 @@ def find_unfinished(root: Path, depth: int, fp: str, generations: int) -> tuple[
     return run, data
 
 
-def _configured_generations(run: Path) -> int | None:
+def configured_generations(run: Path) -> int | None:
     """``generations`` of the run's saved config (``.hydra/config.yaml``), None if unreadable."""
     import yaml
 

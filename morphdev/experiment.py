@@ -33,7 +33,7 @@ from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .learner import OPEN_LOOP_INPUTS, input_size
 from .plugins import GROUP_KINDS, get_plugin_manager, get_registry
-from . import checkpoint
+from . import checkpoint, runindex
 from .exits import EXIT_WRITE_FAILED, Stopped, exit_code, ignore_stops, restore_handlers, stop_reason
 from .outputs import core_outputs, summary_of
 from .progress import Progress, done_text
@@ -147,8 +147,10 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
         quantity = make_part(p, "morphology", "morph").quantity
         report = Progress(p.run.generations, min(first, p.run.generations), enabled=p.run.progress,
                           bar=bar, label=label, quantity=quantity)
+        runindex.note_unfinished(out.path, fp, p.run.generations)
         try:
             summary = _run(p, out, fp, saved, dict(options or {}), report)
+            runindex.note_finished(out.path)
             report.end_bar()
             if p.run.progress:
                 report.note(done_text(summary, out.path, quantity))
@@ -280,8 +282,8 @@ def _drain(run: Run | None) -> BaseException | None:
 
 
 def _write_failed(report: Progress, err: WriteFailed, run: Run | None, saved: dict | None, path: Path) -> None:
-    report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), path)} once there is "
-                "room again", error=True)
+    report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), path, ' once there is room')}",
+                error=True)
     raise SystemExit(EXIT_WRITE_FAILED) from None
 
 
@@ -358,11 +360,12 @@ def growth_note(growth, generations: int, grow: dict, plugin: str = "?") -> str:
             f"{generations - 1} (generations={generations}): {stops}; generations={ends + 1} or more grows it fully")
 
 
-def _saved_text(last_saved: int, path: Path) -> str:
-    """What is on disk after a stop, and what to do about it."""
+def _saved_text(last_saved: int, path: Path, when: str = "") -> str:
+    """What is on disk after a stop, and what to do about it (``when``: after what)."""
     if last_saved < 0:
-        return f"nothing saved yet in {path}; run the same command again to start the run"
-    return f"generations up to {last_saved} are saved in {path}; run the same command again to resume"
+        return f"nothing saved yet in {path}; run the same command again{when} to start the run"
+    return (f"generations up to {last_saved} are saved in {path}; run the same command again{when} to resume "
+            f"(from any directory: python -m morphdev resume={Path(path).resolve()})")
 
 
 def _quiet_stop() -> dict:

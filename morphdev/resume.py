@@ -102,9 +102,12 @@ def run_dir_for(argv: list[str], cfg, parsed, fresh: bool) -> tuple[str, list[st
             fail(f"resume=new: {run_dir} holds a run already; choose another hydra.run.dir, "
                  "or leave out resume=new to continue it")
         return run_dir, argv
-    found = None if fresh else checkpoint.find_unfinished(
-        *where, checkpoint.fingerprint(_task_config(cfg)), int(cfg.generations))
+    fp = checkpoint.fingerprint(_task_config(cfg))
+    found = None if fresh else checkpoint.find_unfinished(*where, fp, int(cfg.generations))
     if found is None:
+        hint = None if fresh else unfinished_elsewhere(where, fp, int(cfg.generations))
+        if hint:
+            print(hint, flush=True)
         # Hydra evaluates ${now:...} again when the run starts: fixed here, so that the run
         # goes where it was checked, and not into another command's directory of the same second.
         run_dir = unused_dir(run_dir)
@@ -114,6 +117,38 @@ def run_dir_for(argv: list[str], cfg, parsed, fresh: bool) -> tuple[str, list[st
     print(f"morphdev: continuing the unfinished run of this command in {path} (generations 0-{g} of "
           f"{cfg.generations} saved); resume=new starts a fresh one", flush=True)
     return str(path), [*argv, f"hydra.run.dir={path}"]
+
+
+def unfinished_elsewhere(where: tuple[Path, int], fp: str, generations: int) -> str | None:
+    """The note for an unfinished run of the same config that this command does not continue
+    (``where``: the root of this command's run directories and their depth): one there with
+    other ``generations``, or one started from another directory (:mod:`morphdev.runindex`),
+    and how to continue it; None when there is none."""
+    from . import checkpoint, runindex
+
+    root, depth = where
+    here = Path(root).resolve()
+    candidates = []
+    other = checkpoint.find_unfinished(root, depth, fp, None)
+    if other is not None:
+        candidates.append((other[0], checkpoint.configured_generations(other[0])))
+    for entry in runindex.unfinished(fp):
+        if not entry["dir"].is_relative_to(here):
+            candidates.append((entry["dir"], entry["generations"]))
+    for run, wanted in candidates:
+        try:
+            data = checkpoint.load(run)
+        except ConfigError:
+            continue
+        if data is None or data.get("learner") is None:
+            continue
+        where = ("started from another directory" if not Path(run).resolve().is_relative_to(here)
+                 else f"with generations={wanted}")
+        more = f" generations={generations}" if wanted != generations else ""
+        return (f"morphdev: note: an unfinished run of this config is in {Path(run).resolve()} ({where}; generations "
+                f"0-{data['generation']} of {wanted} saved); this command starts a new run; to continue that one "
+                f"instead: python -m morphdev resume={Path(run).resolve()}{more}")
+    return None
 
 
 def _task_config(cfg) -> dict:

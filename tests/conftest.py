@@ -20,6 +20,17 @@ def plugin_configs():
     use_plugin_configs()
 
 
+@pytest.fixture(autouse=True)
+def run_index(tmp_path_factory, monkeypatch):
+    """Every run notes itself in the user's index of unfinished runs (morphdev.runindex): each
+    test's runs, in-process and in the processes it starts, in an index of the test's own."""
+    from morphdev.runindex import STATE_ENV
+
+    folder = tmp_path_factory.mktemp("state")
+    monkeypatch.setenv(STATE_ENV, str(folder))
+    return folder
+
+
 def shipped_option(group: str, option: str) -> dict:
     """The shipped option ``group=option`` as a run gets it: its plugin's schema and its option
     file, composed by Hydra; the section, ``name`` included."""
