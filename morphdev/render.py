@@ -2,10 +2,11 @@
 
 Draws the best individual's recorded episode of one generation from the recording (a run's
 ``recording.rrd`` or a replay's ``replay-*.rrd``) without a display: a GIF or MP4 with a
-frame per control step, or a PNG filmstrip. A thin entry: reading the recording and drawing
-it live in the rerun plugin that writes it (``plugins/rerun/reader.py``, ``render.py``), so
-that ``import morphdev`` loads neither rerun nor matplotlib. Bad input is one line on stderr
-and exit code 2.
+frame per control step, or a PNG filmstrip; :func:`draw_trajectory` draws a simulator's
+trajectory the same way without a recording (``replay --video``, ``python -m morphdev.check``).
+A thin entry: reading the recording and drawing it live in the rerun plugin that writes it
+(``plugins/rerun/reader.py``, ``render.py``), so that ``import morphdev`` loads neither rerun
+nor matplotlib. Bad input is one line on stderr and exit code 2.
 """
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                                      epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("source", type=Path, help="a run directory (its recording.rrd) or an .rrd file")
     parser.add_argument("--out", type=Path, default=None,
-                        help="output file: .gif (Pillow), .png (filmstrip) or .mp4 (needs ffmpeg); "
+                        help="output file: .gif (Pillow), .png (filmstrip) or .mp4 (ffmpeg: the system's or imageio-ffmpeg's); "
                              "default <recording's folder>/gait-g<generation>.gif")
     parser.add_argument("--generation", type=int, default=None,
                         help="which recorded generation's episode (default: the last recorded)")
@@ -56,6 +57,34 @@ def recording_of(source: Path) -> Path:
     return source
 
 
+def check_out(out: Path) -> None:
+    """Refuse (one line) an output file of a format the renderer does not write."""
+    if Path(out).suffix not in (".png", ".gif", ".mp4"):
+        fail(f"{out}: unknown format {Path(out).suffix or '(none)'}; give a .png, .gif or .mp4 file")
+
+
+def _renderer():
+    """The rerun plugin's reader and renderer (they need rerun-sdk and matplotlib)."""
+    try:
+        from morphdev_plugins.rerun import reader, render
+    except ImportError as err:
+        fail(f"drawing an episode needs rerun-sdk and matplotlib ({err.name} is missing): "
+             "pip install 'morphdev[rerun,analysis]'")
+    return reader, render
+
+
+def draw_trajectory(body, trajectory, out: Path, frames: int = 6, fps: float | None = None,
+                    generation: int = 0, title: str | None = None) -> dict:
+    """Draw a simulator's trajectory of ``body`` into ``out`` (.png filmstrip with ``title``,
+    .gif, .mp4) without a recording; bad input is one line (exit 2). Returns what was written."""
+    _, render = _renderer()
+    try:
+        return render.render(render.episode_from_trajectory(body, trajectory, generation), Path(out), frames=frames,
+                             fps=fps, title=title or "the replayed episode")
+    except render.RenderError as err:
+        fail(str(err))
+
+
 def main(argv: list[str] | None = None) -> dict:
     args = parse_args(sys.argv[1:] if argv is None else argv)
     if args.frames < 1:
@@ -63,13 +92,8 @@ def main(argv: list[str] | None = None) -> dict:
     if args.fps is not None and args.fps <= 0:
         fail(f"--fps {args.fps:g}: must be > 0")
     path = recording_of(args.source)
-    try:
-        # the recording's layout belongs to the rerun plugin that writes it
-        from morphdev_plugins.rerun.reader import read_episodes
-        from morphdev_plugins.rerun.render import RenderError, pick, render
-    except ImportError as err:
-        fail(f"python -m morphdev.render needs rerun-sdk and matplotlib ({err.name} is missing): "
-             "pip install 'morphdev[rerun,analysis]'")
+    reader, drawing = _renderer()  # the recording's layout belongs to the rerun plugin that writes it
+    read_episodes, RenderError, pick, render = reader.read_episodes, drawing.RenderError, drawing.pick, drawing.render
     try:
         episodes = read_episodes(path)
         episode = pick(episodes, args.generation)

@@ -125,8 +125,11 @@ class FixedStage:
         return 0
 
 
-def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True) -> dict:
-    """Re-simulate the best controller of ``run_dir``; return fitness, stored fitness, stage, file."""
+def replay(run_dir: Path, overrides: list[str], stage: float | None = None, record: bool = True,
+           capture: bool = False) -> dict:
+    """Re-simulate the best controller of ``run_dir``; return fitness, stored fitness, stage,
+    file; ``capture``: also the episode's body and trajectory (``episode``), whether or not the
+    run records (to draw it)."""
     from .evaluator import SimulatorSpec
     from .experiment import build_development, build_learner, development_genes, plan
     from .learner import is_closed_loop
@@ -157,15 +160,19 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     body, growth = lives.individual(0)
     spec: SimulatorSpec = p.spec()
     evaluator = registry.entry("evaluator", p.names["evaluator"]).factory(p.configs["evaluator"], spec=spec)
+    episode = None
     try:
         result = evaluator.evaluate(lives.body, controller, growth=lives.growth)
-        if path is not None and result.targets is not None:
-            recorder = registry.entry("recorder", p.names["record"]).factory(rec_cfg, run_dir=run_dir, names=p.names)
+        if (path is not None or capture) and result.targets is not None:
             sim = evaluator.local_simulator()
             trajectory = (sim.trajectory(body, result.targets[0]) if growth is None
                           else sim.trajectory(lives.body, result.targets[0], growth=growth))
-            recorder.episode(0, body, trajectory)
-            recorder.close()
+            episode = (body, trajectory)
+            if path is not None:
+                recorder = registry.entry("recorder", p.names["record"]).factory(rec_cfg, run_dir=run_dir,
+                                                                                 names=p.names)
+                recorder.episode(0, body, trajectory)
+                recorder.close()
         else:
             path = None
     finally:
@@ -175,7 +182,7 @@ def replay(run_dir: Path, overrides: list[str], stage: float | None = None, reco
     return {"fitness": float(result.fitness[0]), "stored": float(best["fitness"]), "stage": stage, "forward": forward,
             "stored_stage": float(best["stage"]), "sim": p.names["sim"], "stored_sim": best.get("sim"),
             "unstable": bool(result.unstable[0]), "recording": str(path) if path else None,
-            "closed_loop": is_closed_loop(p.configs["learner"])}
+            "closed_loop": is_closed_loop(p.configs["learner"]), "episode": episode}
 
 
 def explain(out: dict) -> list[str]:
@@ -200,11 +207,13 @@ def main(argv: list[str] | None = None) -> int:
                         help="run this joint-target sequence (header row of control names, a row per control step)")
     parser.add_argument("--no-record", action="store_true", help="do not write a recording")
     parser.add_argument("--video", type=Path, metavar="FILE",
-                        help="also draw the replayed episode into FILE (.gif, .png filmstrip, .mp4 with ffmpeg), "
-                             "as python -m morphdev.render does")
+                        help="also draw the replayed episode into FILE (.gif, .png filmstrip, .mp4), as python -m "
+                             "morphdev.render draws a recording; also for a run made with record=false")
     args = parser.parse_args(argv)
-    if args.video is not None and (args.no_record or args.targets is not None):
-        parser.error("--video draws the replay's recording: not with --no-record or --targets")
+    if args.video is not None:
+        from .render import check_out
+
+        check_out(args.video)  # refused before any work
     rest = list(args.args)
     if args.targets is None:
         if not rest:
@@ -221,12 +230,14 @@ def main(argv: list[str] | None = None) -> int:
     if args.targets is not None:
         from .replay_targets import replay_targets
 
-        out = replay_targets(args.targets, overrides, 1.0 if stage is None else stage)
+        out = replay_targets(args.targets, overrides, 1.0 if stage is None else stage, capture=args.video is not None)
         print(f"{args.targets} on {out['sim']}, {out['morph']} at stage {out['stage']:.3f}: "
               f"fitness ({out['fitness_kind']}) {out['fitness']:+.6f}, forward displacement "
               f"{out['forward']:+.6f} m{' UNSTABLE' if out['unstable'] else ''}")
+        if args.video is not None:
+            _draw(out["episode"], args.video)
         return 0
-    out = replay(run_dir, overrides, stage, record=not args.no_record)
+    out = replay(run_dir, overrides, stage, record=not args.no_record, capture=args.video is not None)
     same = "equal to" if out["fitness"] == out["stored"] else f"differs by {out['fitness'] - out['stored']:+.3g} from"
     where = f" on {out['stored_sim']}" if out["stored_sim"] and out["stored_sim"] != out["sim"] else ""
     print(f"replay on {out['sim']} at stage {out['stage']:.3f}: fitness {out['fitness']:+.6f} "
@@ -236,14 +247,23 @@ def main(argv: list[str] | None = None) -> int:
     if out["recording"]:
         print(f"recording: {out['recording']} (watch it: rerun {out['recording']}; "
               f"or without a display: python -m morphdev.render {out['recording']})")
-        if args.video is not None:
-            from .render import main as render_main
-
-            render_main([out["recording"], "--out", str(args.video)])
-    elif args.video is not None:
-        fail("the replay recorded nothing (the run has no recorder, record=false, or its evaluator returned "
-             "no joint targets): nothing to draw")
+    if args.video is not None:
+        if out["episode"] is None:
+            fail("the replay has no episode to draw: the controller is closed loop, and its evaluator returns no "
+                 "joint targets to re-run with poses")
+        _draw(out["episode"], args.video)
     return 0
+
+
+def _draw(episode: tuple, out: Path) -> None:
+    """Draw the replayed episode (body, trajectory) into ``out`` and say what was written."""
+    from .render import draw_trajectory
+
+    body, trajectory = episode
+    done = draw_trajectory(body, trajectory, out)
+    what = f"{done['frames']} of {done['of']} frames" if out.suffix == ".png" else \
+        f"{done['frames']} frames at {done['fps']:g} fps"
+    print(f"{out}: the replayed episode, {done['seconds']:.2f} s, {what}")
 
 
 def _stage_and_overrides(items: list[str]) -> tuple[float | None, list[str]]:

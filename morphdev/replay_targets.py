@@ -58,8 +58,9 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def replay_targets(path: Path, overrides: list[str], stage: float) -> dict:
-    """Simulate the target file on the composed config; return fitness and displacement."""
+def replay_targets(path: Path, overrides: list[str], stage: float, capture: bool = False) -> dict:
+    """Simulate the target file on the composed config; return fitness and displacement
+    (``capture``: and the episode's body and trajectory, ``episode``, to draw it)."""
     from .episode import fitness_from
     from .experiment import plan
     from .plugins import get_registry
@@ -80,9 +81,10 @@ def replay_targets(path: Path, overrides: list[str], stage: float) -> dict:
     sim = p.spec().build()
     try:
         raw = sim.simulate_batch(body, targets[None])
+        episode = (body, sim.trajectory(body, targets)) if capture else None
     finally:
         sim.close()
     fitness, unstable = fitness_from(raw.front_start, raw.front_end, raw.unstable, p.run.episode, body.front_x0)
     return {"fitness": float(fitness[0]), "fitness_kind": p.run.episode.fitness,
             "forward": float(raw.front_end[0, 0] - raw.front_start[0, 0]), "unstable": bool(unstable[0]),
-            "sim": p.names["sim"], "morph": body.name, "stage": stage}
+            "sim": p.names["sim"], "morph": body.name, "stage": stage, "episode": episode}

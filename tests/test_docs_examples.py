@@ -159,3 +159,24 @@ def test_every_engine_holds_the_spine_of_the_docs_body_at_its_setpoint(stretch, 
     # the rear half's centre behind the front's: a half's length plus the spine's setpoint
     gap = at["front"][:, 0] - at["rear"][:, 0]
     assert gap == pytest.approx(stretch.HALF[0] + body.setpoint("spine"), abs=0.002), engine
+
+
+@pytest.mark.slow
+def test_the_check_command_describes_stands_and_draws_the_docs_body(installed, tmp_path):
+    """python -m morphdev.check on the page's morphology, loaded through its entry point."""
+    r = run_cli("morph=stretch", "--sims", "mujoco,pybullet,dart", cwd=tmp_path, env=installed, module="morphdev.check",
+                timeout=300)
+    assert r.returncode == 0, r.stdout[-3000:] + r.stderr[-2000:]
+    out = r.stdout
+    assert ("morph=stretch (plugin stretch) at stage 0: body stretch, 6 links, 5 joints (4 controlled, 1 growth), "
+            "total mass 1.0000 kg, body 0.2000 m") in out
+    assert "body 0.2500 m" in out  # stage 1: the halves stroke apart
+    assert "lowest point 1.0 mm above the ground (link front)" in out
+    assert re.search(r"^    spine +prismatic  growth   \(-1\.0, 0\.0, 0\.0\)  \[0, 0\.05\] m  50 N, held at 0\.0500 m$",
+                     out, flags=re.M), out
+    assert "controls (4, the controller's outputs in order): front_left_swing, front_right_swing, rear_left_swing, " \
+           "rear_right_swing" in out
+    for engine in ("mujoco", "pybullet", "dart"):
+        assert out.count(f"    {engine}: stands: root height") == 2, out[-2000:]
+    assert (tmp_path / "check-stretch-stage0.png").stat().st_size > 10_000
+    assert (tmp_path / "check-stretch-stage1.png").stat().st_size > 10_000

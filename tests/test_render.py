@@ -3,6 +3,7 @@ only with ffmpeg), from a tiny real run's recording.rrd."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import subprocess
 import sys
 
@@ -74,13 +75,32 @@ def test_bad_requests_are_one_line(run_dir, args, message, capsys):
 
 
 @pytest.mark.slow
-def test_mp4_without_ffmpeg_says_what_to_do(run_dir, tmp_path):
+def test_mp4_without_a_system_ffmpeg_uses_the_wheels(run_dir, tmp_path):
+    """No ffmpeg on PATH: the one the imageio-ffmpeg wheel ships writes the MP4."""
     empty = tmp_path / "bin"
     empty.mkdir()  # a PATH with no ffmpeg on it, whatever this machine has installed
-    done = subprocess.run([sys.executable, "-m", "morphdev.render", str(run_dir), "--out", str(tmp_path / "g.mp4")],
+    mp4 = tmp_path / "g.mp4"
+    done = subprocess.run([sys.executable, "-m", "morphdev.render", str(run_dir), "--out", str(mp4)],
                           capture_output=True, text=True, timeout=300, env={"PATH": str(empty)})
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().endswith("31 frames at 10 fps")
+    head = mp4.read_bytes()[:12]
+    assert head[4:8] == b"ftyp" and mp4.stat().st_size > 10_000  # an ISO media file
+
+
+@pytest.mark.slow
+def test_mp4_without_any_ffmpeg_says_what_to_do(run_dir, tmp_path):
+    empty = tmp_path / "bin"
+    empty.mkdir()
+    hidden = tmp_path / "hide"
+    hidden.mkdir()  # an imageio_ffmpeg that is not there, shadowing the installed one
+    (hidden / "imageio_ffmpeg.py").write_text("raise ImportError('imageio_ffmpeg is not installed here')\n")
+    done = subprocess.run([sys.executable, "-m", "morphdev.render", str(run_dir), "--out", str(tmp_path / "g.mp4")],
+                          capture_output=True, text=True, timeout=300,
+                          env={"PATH": str(empty), "PYTHONPATH": str(hidden)})
     assert done.returncode == 2
-    assert "an .mp4 needs ffmpeg on PATH" in done.stderr and "--out gait.gif" in done.stderr
+    assert "an .mp4 needs ffmpeg: pip install 'morphdev[video]'" in done.stderr and "--out gait.gif" in done.stderr
+    assert done.stderr.strip().count("\n") == 0
     assert not (tmp_path / "g.mp4").exists()
 
 
@@ -99,13 +119,92 @@ def test_import_loads_neither_matplotlib_nor_rerun():
 
 
 @pytest.mark.slow
-def test_replay_draws_its_own_recording(run_dir, tmp_path):
+def test_replay_draws_the_replayed_episode(run_dir, tmp_path):
     gif = tmp_path / "replay.gif"
     done = run_cli(str(run_dir), "--video", str(gif), cwd=tmp_path, module="morphdev.replay")
     assert done.returncode == 0, done.stderr
-    assert f"{gif}: generation 0 (recorded: 0), 3.00 s episode, 31 frames" in done.stdout
+    assert f"{gif}: the replayed episode, 3.00 s, 31 frames at 10 fps" in done.stdout
     with Image.open(gif) as im:
         assert im.n_frames == 31
+
+
+@pytest.mark.slow
+def test_replay_video_of_a_run_made_with_record_false(tmp_path):
+    run = tmp_path / "run"
+    out = run_cli("generations=2", "learner.population=4", "record=false", f"hydra.run.dir={run}", cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert not list(run.glob("*.rrd"))
+    png = tmp_path / "replay.png"
+    done = run_cli(str(run), "--video", str(png), cwd=tmp_path, module="morphdev.replay")
+    assert done.returncode == 0, done.stderr
+    assert "recording:" not in done.stdout  # the run records nothing, nor does its replay
+    assert f"{png}: the replayed episode, 3.00 s, 6 of 31 frames" in done.stdout
+    with Image.open(png) as im:
+        pixels = np.asarray(im.convert("RGB")).astype(int)
+    assert (np.abs(pixels - BODY_BLUE).max(-1) <= 12).sum() > 200
+    bad = run_cli(str(run), "--video", str(tmp_path / "replay.avi"), cwd=tmp_path, module="morphdev.replay")
+    assert bad.returncode == 2 and "unknown format .avi" in bad.stderr
+
+
+def _episode(stage: float, legs: int = 4):
+    """A stage's body standing on MuJoCo for 3 s, as the renderer draws it."""
+    from morphdev.plugins import get_registry
+    from morphdev_plugins.rerun.render import episode_from_trajectory
+
+    registry = get_registry()
+    body = registry.build("morphology", "legged", {"legs": legs}, prefix="morph").body(stage)
+    sim = registry.build("simulator", "mujoco", {}, prefix="sim")
+    try:
+        trajectory = sim.trajectory(body, np.zeros((30, body.n_controls)))
+    finally:
+        sim.close()
+    return body, episode_from_trajectory(body, trajectory)
+
+
+@pytest.mark.slow
+def test_the_camera_frames_the_robot_on_every_axis_at_one_scale(run_dir):
+    from morphdev_plugins.rerun.reader import read_episodes
+    from morphdev_plugins.rerun.render import MARGIN, corners, extent, window
+
+    episode = read_episodes(run_dir / "recording.rrd")[2]
+    size = extent(episode)
+    for frame in range(episode.frames):
+        limits = window(episode, frame, size)
+        pts = corners(episode, frame).reshape(-1, 3)
+        assert np.all(pts[:, :2] >= limits[:2, 0] - 1e-9) and np.all(pts[:, :2] <= limits[:2, 1] + 1e-9)
+        span = np.ptp(limits, axis=1)
+        # the robot's own extent plus the margin, not the whole episode's travel
+        assert span[:2] == pytest.approx(size[:2] + 2 * MARGIN)
+        assert limits[2, 0] == 0.0 and limits[2, 1] >= pts[:, 2].max()
+
+
+@pytest.mark.slow
+def test_the_robot_fills_the_picture_and_its_growth_joints_slides_are_drawn(tmp_path):
+    from morphdev_plugins.rerun.render import render
+
+    colours = [BODY_BLUE, (230, 120, 60), (230, 180, 60), (200, 60, 60)]
+    for stage in (0.0, 1.0):
+        body, episode = _episode(stage)
+        assert episode.slides.shape == (31, 4, 2, 3)
+        length = np.linalg.norm(episode.slides[0, :, 1] - episode.slides[0, :, 0], axis=-1)
+        assert length == pytest.approx([body.setpoint(j) for j in body.growth_joints], abs=1e-9)
+        png = tmp_path / f"stage{stage:g}.png"
+        render(episode, png, frames=1)
+        with Image.open(png) as im:
+            pixels = np.asarray(im.convert("RGB")).astype(int)
+        robot = np.zeros(pixels.shape[:2], dtype=bool)
+        for c in colours:
+            robot |= np.abs(pixels - np.asarray(c)).max(-1) <= 40
+        ys, xs = np.nonzero(robot)
+        # the robot spans most of the picture (it spanned a third of it when the camera
+        # covered the whole episode's travel)
+        assert (xs.max() - xs.min()) / pixels.shape[1] > 0.4 and (ys.max() - ys.min()) / pixels.shape[0] > 0.35
+        # the same picture without the slides: they are what differs, and only where they have a length
+        bare = tmp_path / f"stage{stage:g}-bare.png"
+        render(dataclasses.replace(episode, slides=None), bare, frames=1)
+        with Image.open(bare) as im:
+            changed = (np.abs(np.asarray(im.convert("RGB")).astype(int) - pixels).max(-1) > 30).sum()
+        assert (changed > 300) == (stage == 1.0), changed  # at stage 0 the slides have no length
 
 
 @pytest.mark.slow

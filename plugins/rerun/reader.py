@@ -16,6 +16,7 @@ import pyarrow.compute as pc
 from rerun.chunk import RrdReader
 
 LINKS = "/episode/links"
+SLIDES = "/episode/slides"
 
 
 @dataclass
@@ -32,6 +33,9 @@ class Episode:
     half_sizes: np.ndarray  # [T, L, 3]
     quaternions: np.ndarray  # [T, L, 4]
     colors: np.ndarray  # [T, L, 4] uint8
+    #: [T, S, 2, 3]: each prismatic joint's slide (m; ``slides.py``); none in a recording
+    #: written before recordings kept them.
+    slides: np.ndarray | None = None
 
     @property
     def frames(self) -> int:
@@ -75,9 +79,37 @@ def read_episodes(path: str | Path) -> dict[int, Episode]:
     half = _per_row(table.column("Boxes3D:half_sizes").combine_chunks(), 3)
     quats = _per_row(table.column("Boxes3D:quaternions").combine_chunks(), 4)
     colors = _colors(table.column("Boxes3D:colors").combine_chunks(), centers.shape[:2])
+    slides = _read_slides(path)
     episodes = {}
     for g in sorted(set(generation.tolist())):
         rows = np.flatnonzero(generation == g)
         rows = rows[np.argsort(times[rows], kind="stable")]
-        episodes[int(g)] = Episode(int(g), times[rows], centers[rows], half[rows], quats[rows], colors[rows])
+        mine = slides.get(int(g))
+        if mine is not None and not np.array_equal(mine[0], times[rows]):
+            mine = None  # not one slide row per frame: drawn without
+        episodes[int(g)] = Episode(int(g), times[rows], centers[rows], half[rows], quats[rows], colors[rows],
+                                   None if mine is None else mine[1])
     return episodes
+
+
+def _read_slides(path) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """``/episode/slides`` by generation: (times [T], slides [T, S, 2, 3]), in time order."""
+    batches = [chunk.to_record_batch() for chunk in RrdReader(path).stream().filter(content=SLIDES)]
+    batches = [b.select(["generation", "sim_time", "LineStrips3D:strips"]) for b in batches if b.num_rows]
+    if not batches:
+        return {}
+    table = pa.Table.from_batches(batches).combine_chunks()
+    generation = table.column("generation").to_numpy()
+    times = pc.cast(table.column("sim_time"), pa.int64()).to_numpy() / 1e9
+    strips = table.column("LineStrips3D:strips").combine_chunks()
+    per_row = pc.list_value_length(strips).to_numpy(zero_copy_only=False)
+    points = strips.flatten().flatten().flatten().to_numpy(zero_copy_only=False)
+    if len(per_row) == 0 or np.any(per_row != per_row[0]) or points.size != len(per_row) * per_row[0] * 6:
+        return {}
+    segments = points.reshape(len(per_row), int(per_row[0]), 2, 3)
+    out = {}
+    for g in sorted(set(generation.tolist())):
+        rows = np.flatnonzero(generation == g)
+        rows = rows[np.argsort(times[rows], kind="stable")]
+        out[int(g)] = (times[rows], segments[rows])
+    return out

@@ -10,7 +10,9 @@ Layout of the recording:
   is ~7x smaller than an entity per link), logged on both timelines: ``generation`` = g and
   ``sim_time`` = the episode's time. Scrubbing ``generation`` shows the body of each recorded
   generation (its legs growing); ``sim_time`` plays the latest recorded episode and each
-  earlier one under ``episodes/g<NNNN>/links`` (toggle them in the viewer).
+  earlier one under ``episodes/g<NNNN>/links`` (toggle them in the viewer);
+  ``episode/slides``: each prismatic joint's slide at every control step (``slides.py``),
+  for a body that has one.
 """
 from __future__ import annotations
 
@@ -23,7 +25,15 @@ from morphdev.body import Body
 from morphdev.recorder import Recorder
 from morphdev.simulator import Trajectory
 
+from .slides import slides
+
 LINK_COLOURS = {"body": (90, 140, 220), "coxa": (230, 120, 60), "femur": (230, 180, 60), "tibia": (200, 60, 60)}
+SLIDE_COLOUR = (60, 60, 60)  # a prismatic joint's slide (slides.py)
+
+
+def link_colours(link_names) -> list[tuple[int, int, int]]:
+    """Each link's colour by its name's ending (body, coxa, femur, tibia; grey otherwise)."""
+    return [_colour(name) for name in link_names]
 
 
 def _colour(link_name: str) -> tuple[int, int, int]:
@@ -63,7 +73,7 @@ class RerunRecorder(Recorder):
     def episode(self, generation: int, body: Body, trajectory: Trajectory) -> None:
         sizes = {link.name: np.asarray(link.size) / 2 for link in body.links}
         half = np.array([sizes[name] for name in trajectory.link_names])
-        colours = [_colour(name) for name in trajectory.link_names]
+        colours = link_colours(trajectory.link_names)
         frames, links = trajectory.positions.shape[:2]
         # rerun wants quaternions as (x, y, z, w); the trajectory stores (w, x, y, z).
         quats = trajectory.quaternions[..., [1, 2, 3, 0]].reshape(-1, 4)
@@ -78,6 +88,13 @@ class RerunRecorder(Recorder):
         ).partition(np.full(frames, links))
         self.rec.send_columns("episode/links", indexes=indexes, columns=boxes)
         self.rec.send_columns(f"episodes/g{generation:04d}/links", indexes=indexes, columns=boxes)
+        segments = slides(body, trajectory)  # the prismatic joints' travel, which boxes alone do not show
+        if segments.shape[1]:
+            lines = rr.LineStrips3D.columns(strips=list(segments.reshape(-1, 2, 3)),
+                                            colors=np.tile(np.array([SLIDE_COLOUR], dtype=np.uint8),
+                                                           (frames * segments.shape[1], 1)))
+            self.rec.send_columns("episode/slides", indexes=indexes, columns=lines.partition(
+                np.full(frames, segments.shape[1])))
         paths = rr.LineStrips3D.columns(strips=[trajectory.front[: t + 1] for t in range(frames)],
                                         colors=np.tile(np.array([[20, 160, 60]], dtype=np.uint8), (frames, 1)))
         self.rec.send_columns("episode/front_path", indexes=indexes, columns=paths)
