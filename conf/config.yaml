@@ -33,6 +33,10 @@ episode:
   unstable_fitness: -10.0
   max_travel: 50.0
   preroll_steps: 0   # the authors' episode: 10 (50 ms at zero targets before the first control step)
+  fall: none         # none: a fall changes nothing (the paper); end: scored where it fell; zero: a fall scores 0
+  fall_when: tilt_or_touch  # tilt: the root past fall_angle; touch: its box within fall_height of the ground
+  fall_angle: 60.0   # degrees from vertical
+  fall_height: 0.005 # m
 
 hydra:
   job:

@@ -34,9 +34,12 @@ def fingerprint(config: dict) -> str:
     # group): the same results, so the same fingerprint, and such runs still resume.
     if data.get("development") == {"name": "schedule"}:
         del data["development"]
-    # Likewise an episode without a preroll, named or not.
+    # Likewise an episode without a preroll, named or not, and one in which a fall changes
+    # nothing (episode.fall=none: its other fall_* keys decide nothing either).
     if isinstance(data.get("episode"), dict) and data["episode"].get("preroll_steps", 0) == 0:
         data["episode"] = {k: v for k, v in data["episode"].items() if k != "preroll_steps"}
+    if isinstance(data.get("episode"), dict) and data["episode"].get("fall", "none") == "none":
+        data["episode"] = {k: v for k, v in data["episode"].items() if not str(k).startswith("fall")}
     # Nor do a learner's development_* keys (how it mutates development genes) decide anything
     # under the paper's development, which has no genes: left out there, so that runs made
     # before the learners had those keys keep their fingerprint.

@@ -18,7 +18,7 @@ from typing import Any
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
-from .episode import FITNESSES, EpisodeConfig
+from .episode import FALL_WHEN, FALLS, FITNESSES, EpisodeConfig
 
 
 class ConfigError(ValueError):
@@ -51,6 +51,12 @@ EPISODE_HELP = {
     "max_travel": "a body farther than this from its start (m) counts as blown up",
     "preroll_steps": "physics steps at zero targets before the first control step (the authors' episode: 10, "
                      "one 50 ms V-REP simulation step); their displacement counts in the fitness",
+    "fall": "none: a fall changes nothing (the paper); end: a fallen episode is scored where its front point was at "
+            "the fall; zero: it scores 0",
+    "fall_when": "what counts as a fall, checked at the start and after every control step: tilt (the root's up "
+                 "axis past fall_angle), touch (the root's box within fall_height of the ground), tilt_or_touch",
+    "fall_angle": "episode.fall: the root's tilt from vertical (degrees) that counts as a fall",
+    "fall_height": "episode.fall: the root box's lowest corner this close to the ground (m) counts as a fall",
 }
 
 
@@ -206,3 +212,11 @@ class RunConfig:
             raise ConfigError(f"episode.input_time={ep.input_time}: choose one of: step, seconds")
         if ep.fitness not in FITNESSES:
             raise ConfigError(f"episode.fitness={ep.fitness}: choose one of: {', '.join(FITNESSES)}")
+        if ep.fall not in FALLS:
+            raise ConfigError(f"episode.fall={ep.fall}: choose one of: {', '.join(FALLS)}")
+        if ep.fall_when not in FALL_WHEN:
+            raise ConfigError(f"episode.fall_when={ep.fall_when}: choose one of: {', '.join(FALL_WHEN)}")
+        if not 0 < ep.fall_angle <= 180:
+            raise ConfigError(f"episode.fall_angle={ep.fall_angle}: must be > 0 and <= 180 (degrees)")
+        if ep.fall_height < 0:
+            raise ConfigError(f"episode.fall_height={ep.fall_height}: must be >= 0 (m)")

@@ -36,6 +36,15 @@ class EpisodeConfig:
     # step: the authors' episode starts with one 50 ms V-REP simulation step (10 steps of
     # 5 ms) before the controller's first output. Their displacement counts in the fitness.
     preroll_steps: int = 0
+    # What a fall does (:func:`score_falls`): "none" nothing (the paper's episode); "end" the
+    # episode is scored as if it had ended at the fall (the front point where it was then);
+    # "zero" a fallen episode scores 0. A fall, checked at the start pose and after every
+    # control step on the root link: "tilt" its up axis more than fall_angle degrees from
+    # vertical, "touch" its box's lowest corner within fall_height (m) of the ground.
+    fall: str = "none"
+    fall_when: str = "tilt_or_touch"
+    fall_angle: float = 60.0
+    fall_height: float = 0.005
 
     @property
     def substeps(self) -> int:
@@ -61,6 +70,9 @@ def open_loop_inputs(ep: EpisodeConfig) -> np.ndarray:
 
 
 FITNESSES = ("head_x", "forward", "distance")
+#: What a fall does to an episode's score (``episode.fall``), and what counts as one (``episode.fall_when``).
+FALLS = ("none", "end", "zero")
+FALL_WHEN = ("tilt_or_touch", "tilt", "touch")
 
 
 def fitness_from(
@@ -87,3 +99,71 @@ def fitness_from(
     bad |= ~np.all(np.isfinite(delta), axis=1)
     bad |= np.linalg.norm(np.nan_to_num(delta, nan=np.inf), axis=1) > ep.max_travel
     return np.where(bad, ep.unstable_fitness, fit), bad
+
+
+def _rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Vectors ``v`` [..., 3] rotated by unit quaternions ``q`` [..., 4], (w, x, y, z)."""
+    w, u = q[..., :1], q[..., 1:]
+    t = 2.0 * np.cross(u, v)
+    return v + w * t + np.cross(u, t)
+
+
+_CORNERS = np.array([[x, y, z] for x in (-0.5, 0.5) for y in (-0.5, 0.5) for z in (-0.5, 0.5)])
+
+
+def fallen_at(root_path: np.ndarray, body, ep: EpisodeConfig) -> np.ndarray:
+    """For each episode of ``root_path`` [P, K + 1, 7] (the root link's frame: position and
+    (w, x, y, z) orientation at the start pose and after each control step, as
+    ``BatchResult.root_path`` holds it), the first entry at which it has fallen, -1 for none.
+
+    Fallen (``ep.fall_when``): ``tilt``, the root's up axis more than ``ep.fall_angle`` degrees
+    from vertical; ``touch``, the lowest corner of the root's box within ``ep.fall_height`` of
+    the ground (z = 0); ``tilt_or_touch``, either. Entries that are not finite (after a blow-up)
+    never count: such an episode is unstable and scored as one.
+    """
+    path = np.asarray(root_path, dtype=float)
+    pos, quat = path[..., :3], path[..., 3:7]
+    down = np.zeros(path.shape[:-1], dtype=bool)
+    with np.errstate(invalid="ignore"):
+        if ep.fall_when in ("tilt", "tilt_or_touch"):
+            up_z = 1.0 - 2.0 * (quat[..., 1] ** 2 + quat[..., 2] ** 2)  # the rotation's (z, z) entry
+            down |= up_z < np.cos(np.radians(ep.fall_angle))
+        if ep.fall_when in ("touch", "tilt_or_touch"):
+            root = body.root
+            local = np.asarray(root.center, dtype=float) + _CORNERS * np.asarray(root.size, dtype=float)
+            z = pos[..., None, 2] + _rotate(quat[..., None, :], np.broadcast_to(local, (*quat.shape[:-1], 8, 3)))[..., 2]
+            down |= z.min(axis=-1) <= ep.fall_height
+    down &= np.all(np.isfinite(path), axis=-1)
+    first = np.argmax(down, axis=1)
+    return np.where(down.any(axis=1), first, -1)
+
+
+def front_on_path(root_path: np.ndarray, body) -> np.ndarray:
+    """The front point's world position [..., 3] at root poses ``root_path`` [..., 7]."""
+    path = np.asarray(root_path, dtype=float)
+    front = np.broadcast_to(np.asarray(body.front, dtype=float), (*path.shape[:-1], 3))
+    return path[..., :3] + _rotate(path[..., 3:7], front)
+
+
+def score_falls(fitness: np.ndarray, unstable: np.ndarray, raw, body, ep: EpisodeConfig
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Fitness [P] with the falls of ``ep.fall`` scored, and which episodes fell [P].
+
+    ``fitness`` and ``unstable`` are :func:`fitness_from`'s of ``raw`` (a ``BatchResult``
+    whose ``root_path`` the backend filled in). ``end``: a fallen episode is scored where its
+    front point was at the fall, as if the episode had ended there; ``zero``: it scores 0.
+    An unstable episode keeps ``ep.unstable_fitness`` and is not counted as fallen.
+    """
+    if raw.root_path is None:
+        raise RuntimeError(f"episode.fall={ep.fall}: the simulator returned no root path (BatchResult.root_path)")
+    at = fallen_at(raw.root_path, body, ep)
+    fell = (at >= 0) & ~np.asarray(unstable, dtype=bool)
+    if not fell.any():
+        return fitness, fell
+    if ep.fall == "zero":
+        return np.where(fell, 0.0, fitness), fell
+    rows = np.flatnonzero(fell)
+    end = np.array(raw.front_end, dtype=float, copy=True)
+    end[rows] = front_on_path(np.asarray(raw.root_path)[rows, at[rows]], body)
+    scored, _ = fitness_from(raw.front_start, end, unstable, ep, body.front_x0)
+    return np.where(fell, scored, fitness), fell

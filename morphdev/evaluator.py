@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .body import Body
-from .episode import EpisodeConfig, fitness_from, open_loop_inputs
+from .episode import EpisodeConfig, fitness_from, open_loop_inputs, score_falls
 from .learner import Candidates
 from .simulator import BatchResult, GrowthPlan, Simulator
 
@@ -46,6 +46,8 @@ class Evaluation:
     raw: BatchResult | None = None
     # The joint targets that were simulated [P, K, A] (open loop only): recordings replay them.
     targets: np.ndarray | None = None
+    # Which episodes fell (episode.fall other than none; morphdev.episode.score_falls), else None.
+    fallen: np.ndarray | None = None
 
 
 class Evaluator(ABC):
@@ -74,7 +76,10 @@ class Evaluator(ABC):
             raw = self.simulate_closed_loop(body, candidates, growth)
         fitness, unstable = fitness_from(
             raw.front_start, raw.front_end, raw.unstable, self.episode, body.front_x0)
-        return Evaluation(fitness=fitness, unstable=unstable, raw=raw, targets=targets)
+        fallen = None
+        if self.episode.fall != "none":
+            fitness, fallen = score_falls(fitness, unstable, raw, body, self.episode)
+        return Evaluation(fitness=fitness, unstable=unstable, raw=raw, targets=targets, fallen=fallen)
 
     @abstractmethod
     def simulate(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
@@ -113,9 +118,11 @@ class Evaluator(ABC):
 
 
 def concat_results(parts: list[BatchResult]) -> BatchResult:
-    """Join batch results in order."""
+    """Join batch results in order (their root paths too, when every part has one)."""
+    roots = [p.root_path for p in parts if p.root_path is not None]
     return BatchResult(
         front_start=np.concatenate([p.front_start for p in parts]),
         front_end=np.concatenate([p.front_end for p in parts]),
         unstable=np.concatenate([p.unstable for p in parts]),
+        root_path=np.concatenate(roots) if roots and len(roots) == len(parts) else None,
     )

@@ -108,9 +108,38 @@ def check_development(p: Plan) -> None:
     morphology_facts(morphology, p.names["morph"])
     for stage in (0.0, 1.0):
         check_body(morphology.body(stage), f"morphology {p.names['morph']} at stage {stage:g}")
+    check_fall(p, morphology)
     development = build_development(p, morphology, make_part(p, "growth", "growth"))
     if development.genes:
         learner_factory(p, len(development.genes))
+
+
+def check_fall(p: Plan, morphology) -> None:
+    """Refuse (``ConfigError``, one line) an ``episode.fall`` the run cannot score: on a
+    simulator that does not report its root's path, or with ``touch`` on a body whose root
+    starts within ``fall_height`` of the ground (every episode would count as fallen at once)."""
+    ep = p.run.episode
+    if ep.fall == "none":
+        return
+    sim = p.names["sim"]
+    if not getattr(get_registry().entry("simulator", sim).factory, "reports_root_path", False):
+        able = [n for n in get_registry().names("simulator")
+                if getattr(get_registry().entry("simulator", n).factory, "reports_root_path", False)]
+        raise ConfigError(f"episode.fall={ep.fall}: sim={sim} does not report its root's path, which a fall is "
+                          f"judged on; use episode.fall=none, or {' or '.join(f'sim={n}' for n in able) or 'none'}")
+    if ep.fall_when in ("touch", "tilt_or_touch"):
+        from .bodycheck import link_positions
+
+        for stage in (0.0, 1.0):
+            body = morphology.body(stage)
+            root = body.root
+            low = link_positions(body)[root.name][2] + root.center[2] - root.size[2] / 2
+            if low <= ep.fall_height:
+                raise ConfigError(
+                    f"episode.fall_when={ep.fall_when}: morphology {p.names['morph']}'s root link starts "
+                    f"{low * 1000:.1f} mm above the ground at stage {stage:g}, within episode.fall_height="
+                    f"{ep.fall_height:g} m: every episode would count as fallen from its start; use "
+                    "episode.fall_when=tilt, or a lower episode.fall_height")
 
 
 def seed_everything(seed: int) -> None:
@@ -267,6 +296,8 @@ def _generation(run: Run, g: int, hook) -> None:
                       time.perf_counter() - t0)
     row.update(learner_values(run.learner))
     row.update(run.development.history_values(lives))
+    if result.fallen is not None:  # episode.fall: the episodes that fell
+        row["fallen"] = int(result.fallen.sum())
     run.rows.append(row)
     run.generation, run.stage, run.body, run.result, run.lifetimes = g, stage, lives.body, result, lives
     # One generation in flight: the previous one's files are on disk (or its failed write is

@@ -44,8 +44,10 @@ class Run:
         self.plan, self.files, self.path, self.fingerprint = plan, files, files.path, fingerprint
         self.morphology, self.growth, self.learner, self.evaluator, self.development = parts
         self.quantity = self.morphology.quantity
+        # episode.fall adds the count of episodes that fell; without it, history.csv is as it was
+        falls = ("fallen",) if plan.run.episode.fall != "none" else ()
         self.fields = history_fields(self.quantity.name,
-                                     (*self.learner.history_columns, *self.development.history_columns()))
+                                     (*self.learner.history_columns, *self.development.history_columns(), *falls))
         self.description = description
         self.rows: list[dict] = []
         self.evaluations, self.best_ever, self.best, self.wall_before = 0, -math.inf, None, 0.0

@@ -23,11 +23,19 @@ class BatchResult:
 
     ``unstable`` marks episodes whose physics blew up (NaN state); the core turns all of it
     into fitness with :func:`morphdev.episode.fitness_from`, so every backend scores alike.
+
+    ``root_path`` [P, control_steps + 1, 7]: the root link's frame (as :mod:`morphdev.body`
+    defines it: at the start ``(0, 0, start_height)``, unrotated) as position and (w, x, y, z)
+    orientation at the start pose and after each control step; NaN after a blow-up. A
+    backend that declares :attr:`Simulator.reports_root_path` fills it in when its episode
+    asks for it (``episode.fall`` other than ``none``, :func:`morphdev.episode.score_falls`);
+    otherwise None.
     """
 
     front_start: np.ndarray
     front_end: np.ndarray
     unstable: np.ndarray
+    root_path: np.ndarray | None = None
 
 
 @dataclass
@@ -128,6 +136,11 @@ class Simulator(ABC):
     #: conformance suite's ramp check asserts it.
     growth_ramp_tol: float = 0.003
 
+    #: Whether the backend fills in :attr:`BatchResult.root_path` when its episode has
+    #: ``fall`` other than ``none`` (in every path: batch, policy); the core refuses
+    #: ``episode.fall`` on one that does not.
+    reports_root_path: bool = False
+
     #: How repeatable an episode is: ``"bitwise"`` (the same controls give the same bits) or
     #: the largest fitness difference (m) between two runs of the same controls, e.g. 1e-9.
     #: The conformance suite (:mod:`morphdev.testing`) asserts what the backend declares.
@@ -196,3 +209,18 @@ class Simulator(ABC):
     def engine_version() -> str:
         """The engine library's version, for summary.json."""
         return "unknown"
+
+
+def wants_root_path(episode: EpisodeConfig) -> bool:
+    """Whether a batch's :attr:`BatchResult.root_path` is asked for (``episode.fall``)."""
+    return getattr(episode, "fall", "none") != "none"
+
+
+def padded_path(poses: list, control_steps: int) -> np.ndarray:
+    """A root path [control_steps + 1, 7] from the poses an episode reached (the start and
+    one per finished control step), NaN where it stopped early (a blow-up)."""
+    out = np.full((control_steps + 1, 7), np.nan)
+    if poses:
+        got = np.asarray(poses, dtype=float)[: control_steps + 1]
+        out[: len(got)] = got
+    return out

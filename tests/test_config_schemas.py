@@ -30,7 +30,10 @@ ADDED_SINCE = {"learner.closed_loop": "false",
                # the development group, its default the paper's (the fingerprint leaves it out)
                "development.name": '"schedule"',
                # the episode's preroll, none by default
-               "episode.preroll_steps": "0"}
+               "episode.preroll_steps": "0",
+               # falls (episode.fall), which change nothing by default
+               "episode.fall": '"none"', "episode.fall_when": '"tilt_or_touch"', "episode.fall_angle": "60.0",
+               "episode.fall_height": "0.005"}
 
 
 def _compose_all() -> dict[str, dict]:

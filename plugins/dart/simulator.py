@@ -20,7 +20,8 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import (BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory, padded_path,
+                                wants_root_path)
 
 from .config import DartConfig
 
@@ -60,6 +61,8 @@ class DartSimulator(Simulator):
     # so the default evaluator uses worker processes for DART instead.
     native_batch = False
     #: Same controls after a reset give the same fitness within this (not bitwise).
+    #: The root node's transform after every control step: episode.fall.
+    reports_root_path = True
     deterministic = 1e-9
     #: Growth joints follow a plan within the episode: their servo setpoints every control step.
     lifetime_growth = True
@@ -115,6 +118,12 @@ class DartSimulator(Simulator):
     # -- the stepping loop ----------------------------------------------------------------
     def _front(self, cb, body: Body) -> np.ndarray:
         return np.asarray(cb.nodes[0].getWorldTransform().multiply(np.asarray(body.front, float)))
+
+    @staticmethod
+    def _root_frame(cb) -> list[float]:
+        """The root link's frame (its node's transform): position and (w, x, y, z) orientation."""
+        tf = cb.nodes[0].getWorldTransform()
+        return [*np.asarray(tf.translation(), dtype=float).tolist(), *quaternion_wxyz(tf.rotation()).tolist()]
 
     def _episode(
         self, body: Body, targets_at, on_control_step=None, on_physics_step=None, cb=None,
@@ -253,13 +262,19 @@ class DartSimulator(Simulator):
         start, end, unstable = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p, dtype=bool)
         if growth is not None:
             self._check_growth(self.compiled(body), growth, p)
+        K = self.episode.control_steps
+        roots = np.empty((p, K + 1, 7)) if wants_root_path(self.episode) else None
 
         def run(lane: "DartSimulator", rows: range) -> None:
             cb = lane.compiled(body)  # once per batch: hashing body.key() per episode showed in profiles
             for i in rows:
                 one = None if growth is None else growth.part(i, i + 1)
+                poses = None if roots is None else []
+                record = None if poses is None else (lambda cb, poses=poses: poses.append(lane._root_frame(cb)))
                 start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k], cb=cb,
-                                                              growth=one)
+                                                              growth=one, on_control_step=record)
+                if roots is not None:
+                    roots[i] = padded_path(poses, K)
 
         n = max(1, min(int(threads), p))
         if n == 1:
@@ -270,7 +285,7 @@ class DartSimulator(Simulator):
             futures = [self._pool.submit(run, lane, range(c[0], c[-1] + 1)) for lane, c in zip(lanes, chunks) if len(c)]
             for f in futures:
                 f.result()
-        return BatchResult(front_start=start, front_end=end, unstable=unstable)
+        return BatchResult(front_start=start, front_end=end, unstable=unstable, root_path=roots)
 
     def _lanes(self, n: int) -> list["DartSimulator"]:
         """``n`` simulators (this one first), each with its own worlds, and a pool of ``n``."""
@@ -289,8 +304,12 @@ class DartSimulator(Simulator):
         (``growth``: the episode's own growth plan)."""
         if growth is not None:
             self._check_growth(self.compiled(body), growth, 1)
-        s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float), growth=growth)
-        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
+        poses = [] if wants_root_path(self.episode) else None
+        record = None if poses is None else (lambda cb: poses.append(self._root_frame(cb)))
+        s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float), growth=growth,
+                                on_control_step=record)
+        roots = None if poses is None else padded_path(poses, self.episode.control_steps)[None]
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), root_path=roots)
 
     def trajectory(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> Trajectory:
         """Every link's box-centre pose at the start and after each control step (``growth``:

@@ -24,18 +24,22 @@ def contiguous_slices(population: int, workers: int) -> list[tuple[int, int]]:
     return out
 
 
-def result_to_arrays(result: BatchResult) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A batch result as three numpy arrays (what crosses back from a worker)."""
-    return (np.asarray(result.front_start, dtype=float), np.asarray(result.front_end, dtype=float),
-            np.asarray(result.unstable, dtype=bool))
+def result_to_arrays(result: BatchResult) -> tuple[np.ndarray, ...]:
+    """A batch result as numpy arrays (what crosses back from a worker): front start, front
+    end, unstable, and the root path when the episode asked for one."""
+    arrays = (np.asarray(result.front_start, dtype=float), np.asarray(result.front_end, dtype=float),
+              np.asarray(result.unstable, dtype=bool))
+    return arrays if result.root_path is None else (*arrays, np.asarray(result.root_path, dtype=float))
 
 
-def arrays_to_result(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> BatchResult:
+def arrays_to_result(parts: list[tuple[np.ndarray, ...]]) -> BatchResult:
     """Join the slices' arrays, in slice order, into one :class:`BatchResult`."""
+    roots = [p[3] for p in parts if len(p) > 3]
     return BatchResult(
         front_start=np.concatenate([p[0] for p in parts]),
         front_end=np.concatenate([p[1] for p in parts]),
         unstable=np.concatenate([p[2] for p in parts]),
+        root_path=np.concatenate(roots) if roots and len(roots) == len(parts) else None,
     )
 
 

@@ -26,6 +26,8 @@ mujoco_simulator.native_batch = True
 mujoco_simulator.lifetime_growth = True
 # ... and python -m morphdev.export which formats it writes.
 mujoco_simulator.export_formats = EXPORT_FORMATS
+# ... and whether it reports the root's path, which episode.fall is judged on.
+mujoco_simulator.reports_root_path = True
 
 
 def __getattr__(name: str):

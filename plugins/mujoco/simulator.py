@@ -24,7 +24,8 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import (BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory, padded_path,
+                                wants_root_path)
 
 from .compile import SETTABLE, Compiled, compile_body, pose
 from .config import EXPORT_FORMATS, MujocoConfig
@@ -59,6 +60,8 @@ class MujocoSimulator(Simulator):
     #: Growth joints follow a plan within the episode: their actuators' controls per step.
     lifetime_growth = True
     deterministic = "bitwise"  # same controls, same bits (any path, any thread count)
+    #: The root's free joint (its frame, qpos x y z qw qx qy qz) after every control step: episode.fall.
+    reports_root_path = True
     #: The V-REP servo's motor closes c / (1 + c) of its velocity error per step
     #: (c = vrep_stiffness, 3: 3/4), so the second step after a torque-limited start is
     #: 1/16 = 6.25 % short of the cap (compile.py).
@@ -189,14 +192,15 @@ class MujocoSimulator(Simulator):
             return BatchResult(front_start=empty, front_end=empty.copy(), unstable=np.empty(0, dtype=bool))
         path = self.config.batch_path
         if path == "rollout":
-            qpos_end, ok = self._run_rollout(body, targets, threads, growth)
+            qpos_end, ok, roots = self._run_rollout(body, targets, threads, growth)
         elif path == "batch":
-            qpos_end, ok = self._run_batch(body, targets, threads, growth)
+            qpos_end, ok, roots = self._run_batch(body, targets, threads, growth)
         else:
-            qpos_end, ok = self._run_python(body, targets, growth)
-        return self._result(body, qpos_end, ok, growth)
+            qpos_end, ok, roots = self._run_python(body, targets, growth)
+        return self._result(body, qpos_end, ok, growth, roots)
 
-    def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray, growth: GrowthPlan | None = None) -> BatchResult:
+    def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray, growth: GrowthPlan | None = None,
+                roots: np.ndarray | None = None) -> BatchResult:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p = len(qpos_end)
@@ -208,10 +212,17 @@ class MujocoSimulator(Simulator):
         end = np.full((p, 3), np.nan)
         for i in np.flatnonzero(ok):
             end[i] = self._front(c, d, qpos_end[i])
-        return BatchResult(front_start=start, front_end=end, unstable=~ok)
+        return BatchResult(front_start=start, front_end=end, unstable=~ok, root_path=roots)
+
+    def _start_roots(self, c: Compiled, growth: GrowthPlan | None, episodes: int) -> np.ndarray:
+        """Each episode's root pose at the start [P, 7] (the root path's first entry)."""
+        r = c.root_qpos
+        if growth is None:
+            return np.tile(c.initial_qpos[r : r + 7], (episodes, 1))
+        return self._start_qpos(c, growth)[:, r : r + 7]
 
     def _run_rollout(self, body: Body, targets: np.ndarray, threads: int,
-                     growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         c, datas = self._datas(body, threads)
         m = c.model
         d = datas[0]
@@ -235,7 +246,12 @@ class MujocoSimulator(Simulator):
         # The height is checked after each control step, as the other paths do.
         sub, pre = self.episode.substeps, self.episode.preroll_steps
         ok &= np.all(qpos[:, pre + sub - 1 :: sub, c.root_qpos + 2] < self.config.max_height, axis=1)
-        return qpos[:, -1].copy(), ok
+        roots = None
+        if wants_root_path(self.episode):
+            r = c.root_qpos
+            roots = np.concatenate([self._start_roots(c, growth, p)[:, None],
+                                    qpos[:, pre + sub - 1 :: sub, r : r + 7]], axis=1)
+        return qpos[:, -1].copy(), ok, roots
 
     def _pool(self, threads: int) -> mujoco.rollout.Rollout:
         # nthread=0 runs on the calling thread; a pool is kept per thread count.
@@ -246,7 +262,7 @@ class MujocoSimulator(Simulator):
         return pool
 
     def _run_batch(self, body: Body, targets: np.ndarray, threads: int,
-                   growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
+                   growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         from mujoco import batch as mjbatch
 
         c = self.compiled(body)
@@ -268,6 +284,7 @@ class MujocoSimulator(Simulator):
                 b.step(nstep=self.episode.preroll_steps)
             except mjbatch.SimulationError as err:
                 ok[err.ids] = False
+        roots = [self._start_roots(c, growth, p)] if wants_root_path(self.episode) else None
         for step in range(k):
             ctrl[:, :a] = targets[:, step]
             if growth is not None:
@@ -277,26 +294,32 @@ class MujocoSimulator(Simulator):
             except mjbatch.SimulationError as err:  # MuJoCo raised in some episodes
                 ok[err.ids] = False
             np.maximum(top, qpos[:, root_z], out=top)
+            if roots is not None:
+                roots.append(qpos[:, c.root_qpos : c.root_qpos + 7].copy())
         ok &= b.warning[:, :, 1].sum(axis=1) == 0
         ok &= top < self.config.max_height
-        return qpos.copy(), ok
+        return qpos.copy(), ok, (None if roots is None else np.stack(roots, axis=1))
 
     def _run_python(self, body: Body, targets: np.ndarray,
-                    growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    growth: GrowthPlan | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p, k, a = targets.shape
         out = np.empty((p, c.model.nq))
         ok = np.ones(p, dtype=bool)
+        roots = np.empty((p, k + 1, 7)) if wants_root_path(self.episode) else None
         for i in range(p):
             one = None if growth is None else growth.part(i, i + 1)
-            out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step], growth=one)
-        return out, ok
+            poses = None if roots is None else []
+            out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step], growth=one, roots=poses)
+            if roots is not None:
+                roots[i] = padded_path(poses, k)
+        return out, ok, roots
 
     def _episode(self, c: Compiled, d: mujoco.MjData, policy: Policy, record=None,
-                 growth: GrowthPlan | None = None) -> tuple[np.ndarray, bool]:
+                 growth: GrowthPlan | None = None, roots: list | None = None) -> tuple[np.ndarray, bool]:
         """One episode in Python; ``record(d)`` is called at the start and after each step;
-        ``growth`` is a one-episode plan."""
+        ``growth`` is a one-episode plan; ``roots`` (a list) gets the root's pose then."""
         m = c.model
         if growth is not None:
             self._check_growth(c, growth, 1)
@@ -307,6 +330,9 @@ class MujocoSimulator(Simulator):
         root_z = c.root_qpos + 2
         if record is not None:
             record(d)
+        r = c.root_qpos
+        if roots is not None:
+            roots.append(d.qpos[r : r + 7].copy())
         if self.episode.preroll_steps:
             d.ctrl[:] = self._preroll_ctrl(c, growth, 1)[0]
             mujoco.mj_step(m, d, nstep=self.episode.preroll_steps)
@@ -318,6 +344,8 @@ class MujocoSimulator(Simulator):
             top = max(top, d.qpos[root_z])
             if record is not None:
                 record(d)
+            if roots is not None:
+                roots.append(d.qpos[r : r + 7].copy())
         ok = sum(w.number for w in d.warning) == 0 and top < self.config.max_height
         return d.qpos.copy(), bool(ok)
 
@@ -356,8 +384,10 @@ class MujocoSimulator(Simulator):
             out = np.asarray(policy(step, obs), dtype=np.float64).reshape(c.n_controls)
             return out
 
-        qpos_end, ok = self._episode(c, datas[0], safe, growth=growth)
-        return self._result(body, qpos_end[None], np.array([ok]), growth)
+        poses = [] if wants_root_path(self.episode) else None
+        qpos_end, ok = self._episode(c, datas[0], safe, growth=growth, roots=poses)
+        roots = None if poses is None else padded_path(poses, self.episode.control_steps)[None]
+        return self._result(body, qpos_end[None], np.array([ok]), growth, roots)
 
     def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
         """One episode recording ``joint_name``'s position and servo force every physics step

@@ -31,6 +31,8 @@ def ode_simulator(config: OdeConfig | None = None, episode=None):
 ode_simulator.native_batch = False
 # ... and the core whether growth joints move within an episode (development=lifetime).
 ode_simulator.lifetime_growth = True
+# ... and whether it reports the root's path, which episode.fall is judged on.
+ode_simulator.reports_root_path = True
 
 
 def __getattr__(name: str):

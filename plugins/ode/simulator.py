@@ -36,7 +36,8 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import (BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory, padded_path,
+                                wants_root_path)
 
 from . import binding as B
 from .config import OdeConfig
@@ -116,6 +117,8 @@ class OdeSimulator(Simulator):
 
     native_batch = False  # one episode at a time; parallelism comes from worker processes
     lifetime_growth = True  # growth joints follow a GrowthPlan within the episode
+    #: The root body's frame after every control step: episode.fall.
+    reports_root_path = True
     #: A fresh world and a fixed dRandSetSeed per episode: same controls, same bits (measured:
     #: in one batch, after other bodies, on a new instance, plans against no plan).
     deterministic = "bitwise"
@@ -286,6 +289,14 @@ class OdeSimulator(Simulator):
         self._lib.dBodyGetRelPointPos(w.bodies[0], *m.front, out)
         return np.array(out[:3])
 
+    def _root_frame(self, w: _World, m: _Model) -> list[float]:
+        """The root link's frame: position and (w, x, y, z) orientation (ODE's body sits at
+        the root box's centre, its quaternion is (w, x, y, z))."""
+        out = B.dVector3()
+        cx, cy, cz = m.body.root.center
+        self._lib.dBodyGetRelPointPos(w.bodies[0], -cx, -cy, -cz, out)
+        return [*out[:3], *self._lib.dBodyGetQuaternion(w.bodies[0])[:4]]
+
     def _positions(self, w: _World, m: _Model) -> list:
         """Every joint's position (rad or m), in ``m.joints`` order."""
         lib = self._lib
@@ -434,19 +445,29 @@ class OdeSimulator(Simulator):
         if growth is not None:
             self._check_growth(body, growth, p)
         start, end, unstable = np.zeros((p, 3)), np.zeros((p, 3)), np.zeros(p, dtype=bool)
+        K = self.episode.control_steps
+        roots = np.empty((p, K + 1, 7)) if wants_root_path(self.episode) else None
         for i in range(p):
             one = None if growth is None else growth.part(i, i + 1)
             rows = targets[i]
-            start[i], end[i], unstable[i] = self._episode(body, lambda k, obs, rows=rows: rows[k], one)
-        return BatchResult(front_start=start, front_end=end, unstable=unstable)
+            poses = None if roots is None else []
+            record = None if poses is None else (lambda w, m, poses=poses: poses.append(self._root_frame(w, m)))
+            start[i], end[i], unstable[i] = self._episode(body, lambda k, obs, rows=rows: rows[k], one,
+                                                          on_control=record)
+            if roots is not None:
+                roots[i] = padded_path(poses, K)
+        return BatchResult(front_start=start, front_end=end, unstable=unstable, root_path=roots)
 
     def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
         """One closed-loop episode; the observation is the controlled joints' positions
         (``growth``: the episode's own growth plan)."""
         if growth is not None:
             self._check_growth(body, growth, 1)
-        s, e, u = self._episode(body, lambda k, obs: policy(k, obs), growth)
-        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
+        poses = [] if wants_root_path(self.episode) else None
+        record = None if poses is None else (lambda w, m: poses.append(self._root_frame(w, m)))
+        s, e, u = self._episode(body, lambda k, obs: policy(k, obs), growth, on_control=record)
+        roots = None if poses is None else padded_path(poses, self.episode.control_steps)[None]
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), root_path=roots)
 
     def _link_poses(self, w: _World) -> tuple[list, list]:
         lib = self._lib

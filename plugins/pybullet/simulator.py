@@ -21,7 +21,8 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import (BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory, padded_path,
+                                wants_root_path)
 
 from .config import PybulletConfig
 from .model import SETTABLE, Model, load, pose
@@ -50,6 +51,8 @@ class PybulletSimulator(Simulator):
     """
 
     deterministic = "bitwise"  # same controls, same bits (restoreState restores everything)
+    #: The root link's frame after every control step (from the base's pose): episode.fall.
+    reports_root_path = True
     #: Growth joints follow a plan within the episode: their motors' targets every control step.
     lifetime_growth = True
     #: What :meth:`export` writes (format -> file suffix): ``python -m morphdev.export``.
@@ -202,6 +205,13 @@ class PybulletSimulator(Simulator):
         offset = np.asarray(body.front, dtype=float) - np.asarray(body.root.center, dtype=float)
         return pos + _rotate(quat, offset)
 
+    def _root_frame(self, m: Model, body: Body) -> list[float]:
+        """The root link's frame: position and (w, x, y, z) orientation (the base pose pybullet
+        reports is at the root box's centre)."""
+        pos, quat = self._root_pose(m, body)
+        origin = pos + _rotate(quat, -np.asarray(body.root.center, dtype=float))
+        return [*origin.tolist(), quat[3], quat[0], quat[1], quat[2]]
+
     def _blown_up(self, m: Model, body: Body) -> bool:
         pos, _ = self._root_pose(m, body)
         vel, _ = self._p.getBaseVelocity(m.uid, physicsClientId=self._cid)
@@ -210,12 +220,15 @@ class PybulletSimulator(Simulator):
         return math.sqrt(sum(v * v for v in vel)) > self.config.max_speed
 
     def _episode(self, body: Body, targets: np.ndarray, on_step=None, on_control=None,
-                 growth: GrowthPlan | None = None) -> tuple:
-        """Run one episode (``growth``: a one-episode plan); returns (front_start, front_end, unstable)."""
+                 growth: GrowthPlan | None = None, roots: list | None = None) -> tuple:
+        """Run one episode (``growth``: a one-episode plan); returns (front_start, front_end,
+        unstable); ``roots`` (a list) gets the root's frame at the start and after each control step."""
         m = self._start(body, growth)
         step = self._p.stepSimulation
         cid = self._cid
         start = self._front(m, body)
+        if roots is not None:
+            roots.append(self._root_frame(m, body))
         unstable = False
         setpoints = None if growth is None else np.asarray(growth.setpoints[0], dtype=float).tolist()
         if self.episode.preroll_steps:  # zero targets, the growth joints held at their start
@@ -241,6 +254,8 @@ class PybulletSimulator(Simulator):
             if self._blown_up(m, body):
                 unstable = True
                 break
+            if roots is not None:
+                roots.append(self._root_frame(m, body))
             if on_control is not None:
                 on_control(m)
         end = self._front(m, body)
@@ -261,10 +276,15 @@ class PybulletSimulator(Simulator):
             self._check_growth(body, growth, P)
         start, end = np.zeros((P, 3)), np.zeros((P, 3))
         unstable = np.zeros(P, dtype=bool)
+        K = self.episode.control_steps
+        roots = np.empty((P, K + 1, 7)) if wants_root_path(self.episode) else None
         for i in range(P):
             one = None if growth is None else growth.part(i, i + 1)
-            start[i], end[i], unstable[i] = self._episode(body, targets[i], growth=one)
-        return BatchResult(front_start=start, front_end=end, unstable=unstable)
+            poses = None if roots is None else []
+            start[i], end[i], unstable[i] = self._episode(body, targets[i], growth=one, roots=poses)
+            if roots is not None:
+                roots[i] = padded_path(poses, K)
+        return BatchResult(front_start=start, front_end=end, unstable=unstable, root_path=roots)
 
     def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
         """One closed-loop episode; the observation is the controlled joints' positions
@@ -278,8 +298,10 @@ class PybulletSimulator(Simulator):
             obs = np.array([s[0] for s in p.getJointStates(m.uid, m.control, physicsClientId=cid)])
             return np.asarray(policy(k, obs), dtype=float)
 
-        s, e, u = self._episode(body, targets, growth=growth)
-        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]))
+        poses = [] if wants_root_path(self.episode) else None
+        s, e, u = self._episode(body, targets, growth=growth, roots=poses)
+        roots = None if poses is None else padded_path(poses, self.episode.control_steps)[None]
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), root_path=roots)
 
     def _link_poses(self, m: Model) -> tuple[np.ndarray, np.ndarray]:
         """Box-centre positions [L, 3] and quaternions (w, x, y, z) [L, 4] of every link."""
