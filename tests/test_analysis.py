@@ -492,6 +492,8 @@ def test_a_runs_csv_beside_the_sweep_that_finishes_its_design_pools_on_the_keys_
     for num, (until, seed) in enumerate([(0, 0), (0, 1), (0, 2), (2, 0)]):
         write_job(first / str(num), "quadruped", until, seed, GENERATIONS, choices={"learner": "multineat"})
     analyze(first, first / "analysis", formats=["png"])
+    assert read_csv(first / "analysis" / "runs.csv")[0]["learner"] == "multineat"  # a setup column
+    without_setup(first / "analysis" / "runs.csv")  # as a runs.csv written before the setup columns
     assert "learner" not in read_csv(first / "analysis" / "runs.csv")[0]
     for num, seed in enumerate([1, 2]):
         write_job(rest / str(num), "quadruped", 2, seed, GENERATIONS, choices={"learner": "multineat"})
@@ -512,6 +514,69 @@ def test_a_runs_csv_beside_the_sweep_that_finishes_its_design_pools_on_the_keys_
     assert cells == {("learner=-", "reference"): "3", ("learner=-", "G=2"): "1",
                      ("learner=multineat", "G=2"): "2",
                      ("learner=neat", "reference"): "1", ("learner=neat", "G=2"): "1"}
+
+
+def without_setup(path: Path) -> None:
+    """Drop a runs.csv's setup columns (those between generations_expected and generation)."""
+    rows = read_csv(path)
+    names = list(rows[0])
+    keep = names[:names.index("generations_expected") + 1] + names[names.index("generation"):]
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=keep, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def test_the_report_and_runs_csv_name_what_every_run_shares(tmp_path):
+    """The engine and every other option or overridden key the runs share: a "Setup" section
+    and runs.csv's setup columns, read back from runs.csv (and a key a second source differs
+    in splits the study there, as any variant key)."""
+    first = tmp_path / "first"
+    for num, (until, seed) in enumerate([(0, 0), (0, 1), (2, 0), (2, 1)]):
+        write_job(first / str(num), "quadruped", until, seed, GENERATIONS,
+                  choices={"sim": "pybullet", "learner": "neat", "growth": "none" if until == 0 else "linear"},
+                  config={"learner.population": 12, "progress": False},
+                  overrides=["learner.population=12", "progress=false"])
+    analyze(first, first / "analysis", formats=["png"])
+    head = list(read_csv(first / "analysis" / "runs.csv")[0])
+    assert head[:9] == ["morph", "until", "seed", "run", "status", "generations_expected", "sim", "learner", "growth"]
+    assert head[9:11] == ["learner.population", "generation"]  # progress shows a run, it changes none
+    report = (first / "analysis" / "report.md").read_text()
+    setup = report.split("## Setup\n", 1)[1].split("\n## ", 1)[0]
+    assert [line for line in setup.splitlines() if line.startswith("- ")] == [
+        "- `sim`: pybullet (the engine)", "- `learner`: neat (the learner)",
+        "- `growth`: linear (the growth schedule of the growth runs)", "- `learner.population`: 12"]
+    again = tmp_path / "again"
+    analyze(first / "analysis" / "runs.csv", again, formats=["png"])
+    assert (again / "report.md").read_text() == report
+    # beside a sweep on another engine the setup column is a variant key, no note needed
+    other = tmp_path / "other"
+    for num, until in enumerate([0, 2]):
+        write_job(other / str(num), "quadruped", until, 0, GENERATIONS,
+                  choices={"sim": "dart", "learner": "neat", "growth": "none" if until == 0 else "linear"},
+                  config={"learner.population": 12}, overrides=["learner.population=12"])
+    both = tmp_path / "both"
+    analyze([first / "analysis" / "runs.csv", other], both, formats=["png"])
+    cells = {(r["variant"], r["setting"]): r["n"] for r in read_csv(both / "stats.csv")}
+    assert cells == {("sim=pybullet", "reference"): "2", ("sim=pybullet", "G=2"): "2",
+                     ("sim=dart", "reference"): "1", ("sim=dart", "G=2"): "1"}
+    assert "- `learner`: neat (the learner)" in (both / "report.md").read_text()
+    assert "does not record" not in (both / "report.md").read_text()
+
+
+def test_the_spread_claim_counts_the_growth_settings_it_needs(tmp_path):
+    from morphdev_plugins.analysis.claims import Claims
+
+    stats = [{"morph": "quadruped", "until": u, "n": 5, "median": 1.0, "p": 0.5, "a12": 0.5} for u in (0, 20, 60)]
+    end = [{"morph": "quadruped", "until": 20, "best_at_end": v, "relative_pct": 90.0} for v in (1, 2, 3)]
+    row = Claims(stats, {}, end, 0, 0.05, 10.0, {("quadruped", 60): 50})._spread_grows()
+    assert row["this data"] == ("quadruped: 1 growth setting (G = 20) ending within the runs, G = 60 after the last "
+                                "generation; the trend needs 2 for one morphology (the reference G = 0 has no end "
+                                "of development)")
+    assert row["verdict"] == "cannot tell: fewer than 2 growth settings to rank"
+    only_reference = Claims(stats[:1], {}, [], 0, 0.05, 10.0)._spread_grows()
+    assert (only_reference["this data"], only_reference["verdict"]) == (
+        "no growth setting, only the reference G = 0", "no data")
 
 
 def test_the_design_says_when_settings_were_run_with_different_seeds(analyzed, tmp_path):

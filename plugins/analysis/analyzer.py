@@ -55,7 +55,7 @@ class PaperAnalyzer(Analyzer):
         if any(s.is_file() and s.resolve() == runs_csv.resolve() for s in sources):
             log(f"analyze: reading {runs_csv}; leaving it as it is")
         else:
-            write_runs_csv(runs, runs_csv, keys)
+            write_runs_csv(runs, runs_csv, keys, study.setup)
             if study.notes:
                 (out_dir / CONFIG_NOTES).write_text(json.dumps(study.notes, indent=1) + "\n")
                 written.append(out_dir / CONFIG_NOTES)
@@ -117,7 +117,8 @@ class PaperAnalyzer(Analyzer):
         written.append(tables.write_csv(claims, claim_fields, out_dir / "claims.csv"))
         pngs = [p.name for p in fig_files if p.suffix == ".png"] or [p.name for p in fig_files]
         report = render(runs=runs, stats=stats, claims=claims, notes=notes, figures=pngs,
-                        config=cfg, morphs=morphs, keys=keys, variants=labels, config_notes=bool(study.notes))
+                        config=cfg, morphs=morphs, keys=keys, variants=labels, config_notes=bool(study.notes),
+                        setup=study.setup)
         if dev_rows:  # after the paper's sections: a study without development reads as before
             dev_pngs = [p.name for p in dev_files if p.suffix == ".png"] or [p.name for p in dev_files]
             report = report.rstrip("\n") + "\n\n" + "\n".join(development.report_lines(dev_rows, dev_pngs)) + "\n"

@@ -209,6 +209,26 @@ class Claims:
         return {"claim": claim, "paper": paper, "this data": found,
                 "verdict": "holds" if diffs[worst] <= self.similar_pct else "fails"}
 
+    def _too_few_settings(self, ended: dict) -> dict:
+        """Why the spread trend cannot be read: it needs, for a morphology, two growth settings
+        (G > 0) whose development ends within the runs; how many each morphology has."""
+        morphs = list(dict.fromkeys([*(m for m, _ in self.stats), *ended]))
+        parts = []
+        for morph in morphs:
+            done = sorted(ended.get(morph, {}))
+            late = [u for u in self._growth(morph) if u not in done]
+            text = f"{morph}: {len(done)} growth setting{'s' if len(done) != 1 else ''}"
+            text += f" (G = {', '.join(map(str, done))})" if done else ""
+            text += " ending within the runs"
+            if late:
+                text += f", G = {', '.join(map(str, late))} after the last generation"
+            parts.append(text)
+        need = f"the trend needs 2 for one morphology (the reference G = {self.reference} has no end of development)"
+        if not any(self._growth(m) for m in morphs):
+            return {"this data": f"no growth setting, only the reference G = {self.reference}", "verdict": "no data"}
+        return {"this data": "; ".join(parts) + f"; {need}",
+                "verdict": cannot_tell(["fewer than 2 growth settings to rank"])}
+
     def _spread_grows(self) -> dict:
         claim = "spread of fitness grows as growth gets slower, most for the quadruped"
         paper = "Fig. 4 left"
@@ -235,7 +255,7 @@ class Claims:
             else:
                 verdicts.append("holds" if p < self.alpha else "not significant")
         if not verdicts:
-            return {"claim": claim, "paper": paper, "this data": "fewer than 2 growth settings", "verdict": "no data"}
+            return {"claim": claim, "paper": paper, **self._too_few_settings(by)}
         verdict = _combine(verdicts)
         if len(rise) >= 2 and "quadruped" in rise and max(rise, key=rise.get) != "quadruped":
             verdict = "fails"

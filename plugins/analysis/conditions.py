@@ -89,7 +89,7 @@ class ConditionsAnalyzer(Analyzer):
         runs_csv = out_dir / "runs.csv"
         written = []
         if not any(s.is_file() and s.resolve() == runs_csv.resolve() for s in sources):
-            write_runs_csv(runs, runs_csv, study.keys)
+            write_runs_csv(runs, runs_csv, study.keys, study.setup)
         written.append(runs_csv)
         finals = {name: tables.final_values(rs, cfg.fitness) for name, rs in groups.items()}
         rows = []
@@ -118,7 +118,7 @@ class ConditionsAnalyzer(Analyzer):
         if robust:
             written.append(tables.write_csv(robust, ["condition", *ROBUSTNESS_FIELDS], out_dir / "robustness.csv"))
         pngs = [p.name for p in fig_files if p.suffix == ".png"] or [p.name for p in fig_files]
-        report = _report(runs, groups, rows, dev_rows, pngs, cfg, morph, study.keys)
+        report = _report(runs, groups, rows, dev_rows, pngs, cfg, morph, study.keys, study.setup)
         report += robustness_lines(robust, list(groups))
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
@@ -231,9 +231,9 @@ def _num(x) -> str:
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else (f"{x:.4g}" if isinstance(x, float) else str(x))
 
 
-def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys) -> str:
+def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys, setup=None) -> str:
     from .development import report_lines
-    from .report import seeds_line
+    from .report import seeds_line, setup_lines
 
     gens = sorted({r.generations_expected for r in runs})
     left_out = [r for r in runs if not r.complete]
@@ -247,6 +247,7 @@ def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys) -> str:
     lines += [seeds_line(runs), f"- generations: {', '.join(map(str, gens))}",
               f"- runs left out (missing or incomplete): {len(left_out)}"
               + (": " + ", ".join(r.run for r in left_out) if left_out else ""), "",
+              *setup_lines(setup or {}),
               "## Final best fitness per condition", "",
               f"Fitness: the history column `{cfg.fitness}` at each complete run's last generation (m). Two-sided "
               "Mann-Whitney U (scipy) of each condition against the reference (`ref`) and against the baseline "

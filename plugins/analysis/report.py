@@ -78,15 +78,33 @@ def side_by_side(stats: list[dict], claims: list[dict], variants: list[str], alp
     return lines
 
 
+def setup_lines(setup: dict) -> list[str]:
+    """The "Setup" section: every key the runs share (``variants.setup``); none without one."""
+    if not setup:
+        return []
+    names = {"sim": "the engine", "learner": "the learner", "development": "the development",
+             "growth": "the growth schedule of the growth runs", "evaluator": "how episodes were spread over cores",
+             "record": "the recorder"}
+    lines = ["## Setup", "",
+             "What every run of the study shares besides the design's own morph, growth.until and seed: its "
+             "config groups' options and the keys set on the command line (every other key is its option's "
+             "default; each run's `.hydra/config.yaml` holds them all). They are runs.csv's setup columns too.",
+             ""]
+    lines += [f"- `{key}`: {value}" + (f" ({names[key]})" if key in names else "") for key, value in setup.items()]
+    return lines + [""]
+
+
 def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: list[str],
            figures: list[str], config, morphs: list[str], keys: list[str] = (), variants: list[str] = (),
-           config_notes: bool = False) -> str:
+           config_notes: bool = False, setup: dict | None = None) -> str:
     """The Markdown report (no timestamps: the same CSVs give the same bytes).
 
     With variant keys the runs, statistics and claims tables gain a variant column and, with
     two variants or more, a "Variants side by side" table comes first; without keys, the
     report is the single-study one.
     ``config_notes``: some notes came from the runs' configs and are kept in config_notes.json.
+    ``setup``: what every run shares (the engine, ...), a section of its own after the design
+    (none for a runs.csv written without setup columns).
     """
     complete = [r for r in runs if r.complete]
     many = bool(keys)
@@ -114,8 +132,9 @@ def render(*, runs: list[Run], stats: list[dict], claims: list[dict], notes: lis
         for v in variants:
             mine = [r for r in runs if r.variant_label == v]
             lines.append(f"  - `{v}`: {len(mine)} runs, {sum(r.complete for r in mine)} complete")
+    lines.append("")
+    lines += setup_lines(setup or {})
     lines += [
-        "",
         "## Runs left out (missing or incomplete)",
         "",
     ]

@@ -189,11 +189,13 @@ CONFIG_NOTES = "config_notes.json"
 
 @dataclass
 class Study:
-    """The runs of one or more sources, their variant keys and what the report should note."""
+    """The runs of one or more sources, their variant keys, what the report should note, and
+    the setup every run shares (``variants.setup``)."""
 
     runs: list[Run]
     keys: list[str]
     notes: list[str]
+    setup: dict = field(default_factory=dict)
 
 
 def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 0, fill=None) -> Study:
@@ -235,7 +237,7 @@ def load_study(sources, by=(), ignore=variants.DEFAULT_IGNORE, reference: int = 
             notes += [where + n for n in json.loads(kept.read_text()) if where + n not in notes]
     _no_twins(runs)
     runs, finished_elsewhere = _finished_elsewhere(runs)
-    return Study(runs, keys, notes + finished_elsewhere)
+    return Study(runs, keys, notes + finished_elsewhere, variants.setup(runs, keys, reference))
 
 
 def _finished_elsewhere(runs: list[Run]) -> tuple[list[Run], list[str]]:
@@ -301,26 +303,30 @@ def _natural(path: Path) -> list:
     return [int(p) if p.isdigit() else p for p in path.parts]
 
 
-def write_runs_csv(runs: list[Run], path: Path, keys: list[str] | None = None) -> None:
+def write_runs_csv(runs: list[Run], path: Path, keys: list[str] | None = None, setup: dict | None = None) -> None:
     """Every run's history rows beside its morph/variant/until/seed; a run without rows gets one empty row.
 
     The variant columns (``keys``; default: those of the first run) sit between ``morph`` and
-    ``until``: that is how :func:`read_runs_csv` tells them from the history's columns.
+    ``until``: that is how :func:`read_runs_csv` tells them from the history's columns. The
+    setup columns (``setup``: the keys every run has with the same value, the engine among
+    them) sit between ``generations_expected`` and the history's first column, ``generation``.
     """
     keys = list(runs[0].variant) if keys is None and runs else list(keys or [])
+    setup = dict(setup or {})
     from .development import columns as development_columns
 
     history = HISTORY_FIELDS + development_columns(runs)  # a development's columns, when its runs have them
     clash = set(keys) & set(RUN_FIELDS + history)
     if clash:
         raise ConfigError(f"variant key {', '.join(sorted(clash))} is also a runs.csv column; leave it out (--by)")
+    setup = {k: v for k, v in setup.items() if k not in set(RUN_FIELDS + history + keys)}
     with open(path, "w", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS[:1] + keys + RUN_FIELDS[1:] + history)
+        writer = csv.DictWriter(fh, fieldnames=RUN_FIELDS[:1] + keys + RUN_FIELDS[1:] + list(setup) + history)
         writer.writeheader()
         for run in runs:
             head = {"morph": run.morph, **{k: run.variant.get(k, variants.NONE) for k in keys}, "until": run.until,
                     "seed": run.seed, "run": run.run, "status": run.status,
-                    "generations_expected": run.generations_expected}
+                    "generations_expected": run.generations_expected, **setup}
             for row in run.rows or [{}]:
                 writer.writerow({**head, **{k: _fmt(row.get(k)) for k in history}})
 
@@ -337,7 +343,8 @@ def read_runs_csv(path: Path) -> list[Run]:
     """The runs written by :func:`write_runs_csv` (the committed form of a study).
 
     A file written before variants existed has no columns between ``morph`` and ``until``:
-    its runs have no variant columns.
+    its runs have no variant columns; one written before the setup columns has none between
+    ``generations_expected`` and ``generation``.
     """
     runs: dict[str, Run] = {}
     with open(path, newline="") as fh:
@@ -347,13 +354,16 @@ def read_runs_csv(path: Path) -> list[Run]:
         names = list(reader.fieldnames)
         start, stop = names.index("morph") + 1, names.index("until")
         keys = names[start:stop]
+        after = names.index("generations_expected") + 1
+        constants = names[after:names.index("generation")] if "generation" in names[after:] else []
         history = HISTORY_FIELDS + [n for n in names if n.startswith("dev_")]
         for row in reader:
             run = runs.get(row["run"])
             if run is None:
                 run = runs[row["run"]] = Run(row["morph"], int(row["until"]), int(row["seed"]), row["run"],
                                              row["status"], int(row["generations_expected"]))
-                run.setup = variants.TableSetup({k: row[k] for k in keys}, run.generations_expected)
+                run.setup = variants.TableSetup({k: row[k] for k in keys}, run.generations_expected,
+                                                {k: row[k] for k in constants})
             values = {k: float(row[k]) for k in history if row.get(k) not in (None, "")}
             if values:
                 run.rows.append(values)

@@ -137,27 +137,32 @@ class RunSetup:
 
 
 class TableSetup:
-    """A run read back from ``runs.csv``: its variant columns are all there is."""
+    """A run read back from ``runs.csv``: its variant columns, and the setup columns (the keys
+    that were the same for all the runs of its study) of a runs.csv that has them."""
 
-    def __init__(self, columns: dict[str, str], generations: int):
-        self.columns, self.generations = columns, generations
+    def __init__(self, columns: dict[str, str], generations: int, constants: dict[str, str] | None = None):
+        self.columns, self.generations, self.constants = columns, generations, dict(constants or {})
 
     def fixed_keys(self) -> list[str]:
         """The variant columns: chosen when the runs.csv was written, so kept all."""
         return list(self.columns)
 
     def candidates(self) -> list[str]:
-        """``generations`` (from ``generations_expected``): studies of other lengths never pool."""
-        return ["generations"]
+        """``generations`` (from ``generations_expected``: studies of other lengths never pool)
+        and the setup columns (they become variant keys beside a source that differs in one)."""
+        return list(dict.fromkeys(["generations", *self.constants]))
 
     def knows(self, key: str) -> bool:
         """Only its columns and ``generations``: a key a runs.csv left out was the same for all
-        the runs of its study (it told none apart), with a value it does not keep."""
-        return key in self.columns or key == "generations"
+        the runs of its study (it told none apart), with a value it does not keep unless its
+        setup columns do."""
+        return key in self.columns or key in self.constants or key == "generations"
 
     def value(self, key: str) -> str:
         if key in self.columns:
             return self.columns[key]
+        if key in self.constants:
+            return self.constants[key]
         return str(self.generations) if key == "generations" else NONE
 
     def leaves(self) -> dict[str, str]:
@@ -249,3 +254,33 @@ def _unexplained(runs, keys: list[str], ignore, reference: int) -> list[str]:
     shown = ", ".join(differ[:8]) + (f" and {len(differ) - 8} more" if len(differ) > 8 else "")
     return [f"the runs' configs also differ in {shown}, which no override or choice sets: those runs are "
             "pooled; `--by KEY` compares them as variants"]
+
+
+#: Never in a study's setup: how a run was shown while it ran, and ``generations``, which the
+#: design names already (runs.csv: ``generations_expected``).
+NOT_SETUP = ("progress", "generations")
+
+
+def setup(runs, keys: list[str], reference: int = 0) -> dict[str, str]:
+    """The study's setup: every candidate key (config-group options, overridden keys) that is
+    not a variant key and that every run has with the same value;
+    ``growth`` keys among the growth runs only (the reference grows nothing). The study's own
+    dimensions (morph, growth.until, seed) and Hydra's keys are left out. Empty when some run
+    does not record a key (a runs.csv written without setup columns)."""
+    with_setup = [r for r in runs if r.setup is not None]
+    if not with_setup:
+        return {}
+    candidates = dict.fromkeys(k for r in with_setup for k in r.setup.candidates())
+    out = {}
+    for key in candidates:
+        if key in keys or excluded(key, NOT_SETUP):
+            continue
+        pool = [r for r in with_setup if not (is_growth(key) and r.until == reference)]
+        if not pool or not all(r.setup.knows(key) for r in pool):
+            continue
+        values = {r.setup.value(key) for r in pool}
+        if len(values) == 1 and NONE not in values:
+            out[key] = values.pop()
+    # the engine first, then the other groups' options, then keys, alphabetically
+    order = {"sim": 0, "learner": 1, "development": 2, "growth": 3, "evaluator": 4, "record": 5}
+    return dict(sorted(out.items(), key=lambda kv: (order.get(kv[0], 6 if "." not in kv[0] else 7), kv[0])))
