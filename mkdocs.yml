@@ -52,5 +52,7 @@ nav:
   - Evaluators and speed: evaluators.md
   - The paper's study: paper.md
   - Reproducing the paper: study.md
+  - The analysis: analysis.md
+  - The study's run log: study-log.md
   - On a cluster: cluster.md
   - The authors' setup: paper-setup.md

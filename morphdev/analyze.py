@@ -30,7 +30,7 @@ class Analyzer(ABC):
 
 
 DESCRIPTION = """\
-Analyze a sweep: figures, statistics and a report (see docs/study.md, "The analysis").
+Analyze a sweep: figures, statistics and a report (see docs/analysis.md).
 
 Runs are grouped by morphology, growth.until and variant. The variant keys are the keys
 whose values differ between runs (overridden keys, config-group choices such as learner or

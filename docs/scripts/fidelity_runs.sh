@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The four fidelity runs of docs/study.md ("Which difference reverses the result"), one
+# The four fidelity runs of docs/study.md ("Which change reversed the result"), one
 # after another, 2 one-core jobs at a time. Run it from a checkout of the commit the
 # committed results name (so that code changed meanwhile never leaks into half a study),
 # with that checkout's Python:

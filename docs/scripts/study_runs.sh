@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The study at scale of docs/study.md: the paper's key settings on all three robots (MuJoCo)
+# The study of docs/study.md (how it ran: docs/study-log.md): the paper's key settings on all three robots (MuJoCo)
 # and the quadruped on pybullet and DART, in pieces, 2 one-core jobs at a time. Run it from a
 # checkout of one fixed commit with that checkout's Python (as docs/scripts/fidelity_runs.sh
 # says), e.g.
