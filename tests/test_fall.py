@@ -186,3 +186,20 @@ def test_worker_processes_carry_the_root_path_back():
         scores[evaluator] = score_falls(fitness, unstable, raw, body, p.run.episode)
     assert scores["pool"][0].tolist() == scores["serial"][0].tolist()
     assert scores["pool"][1].tolist() == scores["serial"][1].tolist() and scores["pool"][1].any()
+
+
+def test_mujocos_three_batch_paths_report_the_same_root_path():
+    from morphdev.plugins import get_registry
+
+    body = get_registry().build("morphology", "legged", {"legs": 4}, prefix="morph").body(0.5)
+    targets = np.random.default_rng(1).uniform(-1, 1, (3, 8, body.n_controls))
+    paths = {}
+    for path in ("rollout", "batch", "python"):
+        sim = get_registry().build("simulator", "mujoco", {"batch_path": path}, prefix="sim",
+                                   episode=EpisodeConfig(control_steps=8, fall="zero"))
+        try:
+            paths[path] = sim.simulate_batch(body, targets).root_path
+        finally:
+            sim.close()
+    assert paths["rollout"].shape == (3, 9, 7)
+    assert np.array_equal(paths["rollout"], paths["batch"]) and np.array_equal(paths["rollout"], paths["python"])

@@ -414,6 +414,43 @@ def check_policy_matches_batch(name: str, config: dict | None = None, legs: int 
     return {"fitness": float(batch[0])}
 
 
+def check_root_path(name: str, config: dict | None = None, legs: int = 4) -> dict:
+    """A backend that declares ``reports_root_path`` reports, when ``episode.fall`` asks for it,
+    the root link's frame at the start and after every control step (``BatchResult.root_path``):
+    the start pose first, unit quaternions, the front point on its last entry the batch's
+    ``front_end``, the same path from ``simulate_policy``; and none when no fall is asked for."""
+    from morphdev.episode import front_on_path
+
+    registry = get_registry()
+    with _skips(name):
+        if not getattr(registry.entry("simulator", name).factory, "reports_root_path", False):
+            raise SkipCheck(f"{name} does not declare reports_root_path (episode.fall is refused on it)")
+        episode = replace(EpisodeConfig(), fall="end")
+        with _closing(make_simulator(name, config, episode)) as sim:
+            _, body = legged_body(legs, 0.0)
+            targets = trot(body, sim.episode.control_steps)
+            raw = sim.simulate_batch(body, np.stack([targets, np.zeros_like(targets)]))
+            k = sim.episode.control_steps
+            _fail(raw.root_path is not None and np.shape(raw.root_path) == (2, k + 1, 7),
+                  f"{name}: root_path is {None if raw.root_path is None else np.shape(raw.root_path)}, "
+                  f"not [2, {k + 1}, 7]")
+            start = np.array([0.0, 0.0, body.start_height, 1.0, 0.0, 0.0, 0.0])
+            first = float(np.abs(raw.root_path[:, 0] - start).max())
+            _fail(first <= PLAN_START_TOL, f"{name}: the root path starts {first:.3g} from the start pose {start}")
+            norm = float(np.abs(np.linalg.norm(raw.root_path[..., 3:], axis=-1) - 1.0).max())
+            _fail(norm <= 1e-6, f"{name}: the root path's quaternions are {norm:.3g} from unit length")
+            front = float(np.abs(front_on_path(raw.root_path[:, -1], body) - raw.front_end).max())
+            _fail(front <= 1e-6, f"{name}: the front point on the root path's last entry is {front:.3g} m from "
+                                 "front_end: the path is not the root link's frame")
+            policy = sim.simulate_policy(body, lambda step, obs: targets[step])
+            ok, diff = _same(raw.root_path[:1], policy.root_path, getattr(sim, "deterministic", 1e-9))
+            _fail(ok, f"{name}: simulate_policy's root path differs from simulate_batch's by {diff:.3g}")
+        with _closing(make_simulator(name, config)) as sim:
+            plain = sim.simulate_batch(body, targets[None])
+            _fail(plain.root_path is None, f"{name}: a root path without episode.fall (it costs every batch)")
+    return {"start_error": first, "front_error": front}
+
+
 # -- the V-REP servo law ----------------------------------------------------------------------
 def _vrep_simulator(
     name: str, config: dict | None, episode: EpisodeConfig, any_servo: bool
@@ -702,6 +739,7 @@ CHECKS: dict[str, Callable[..., dict]] = {
     "forward_gait": check_forward_gait,
     "blowup_flagged": check_blowup_flagged,
     "policy_matches_batch": check_policy_matches_batch,
+    "root_path": check_root_path,
     "servo_step_revolute": check_servo_step_revolute,
     "servo_step_prismatic": check_servo_step_prismatic,
     "servo_sag": check_servo_sag,

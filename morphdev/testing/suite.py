@@ -72,6 +72,9 @@ class ConformanceSuite:
     def test_policy_matches_batch(self, simulator_name):
         _run(c.check_policy_matches_batch, simulator_name, self.simulator_config)
 
+    def test_root_path(self, simulator_name):
+        _run(c.check_root_path, simulator_name, self.simulator_config)
+
     def test_servo_step_revolute(self, simulator_name):
         _run(c.check_servo_step_revolute, simulator_name, self.simulator_config)
 
