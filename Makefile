@@ -33,8 +33,14 @@ $(VENV)/.torch: | $(PY)
 libode:
 	@plugins/ode/install-libode.sh
 
+# setuptools tells every editable install of a package laid out as this one (its packages in
+# folders of other names: plugins/, conf/) that "folders in your working directory with the same
+# name as your package may take precedence" (an InformationOnly warning, which pip shows even
+# with -q); there are none such here, so the build runs with that one message filtered out.
+QUIET_BUILD := PYTHONWARNINGS="ignore:Editable installation"
+
 $(VENV)/.installed: pyproject.toml $(VENV)/.torch | libode
-	$(PY) -m pip install -q -e '.[all,test]' $(TORCH)
+	$(QUIET_BUILD) $(PY) -m pip install -q -e '.[all,test]' $(TORCH)
 	touch $@
 
 run: $(VENV)/.installed

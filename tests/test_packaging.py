@@ -74,29 +74,52 @@ def _fresh_venv(tmp: Path, name: str) -> Path:
     return venv / "bin" / "python"
 
 
+def _makefile_build_env() -> dict:
+    """The environment the Makefile's install runs with (its QUIET_BUILD line)."""
+    import re
+
+    line = re.search(r"^QUIET_BUILD\s*:=\s*(\w+)=\"([^\"]*)\"$", (ROOT / "Makefile").read_text(), flags=re.M)
+    assert line, "the Makefile's QUIET_BUILD line"
+    return {line.group(1): line.group(2)}
+
+
+# A line in which setuptools (through pip) shows a warning: "SetuptoolsDeprecationWarning: ...",
+# "_Warning: Package ... is absent", "InformationOnly: Editable installation." (pip 23 -v), or
+# "BuildBackendWarning: ..." (pip 25 and later show backend warnings even with -q).
+WARNING_LINE = r"\b\w*(Warning|InformationOnly):"
+
+
 @pytest.mark.slow
 def test_a_fresh_editable_install_prints_no_packaging_warning(tmp_path):
-    """``pip install -e .`` into a fresh venv prints a few lines and no warning; verbose (pip
-    then shows what setuptools prints while it builds), not one warning line either."""
+    """``pip install -e .`` into a fresh venv, as the Makefile runs it, prints a few lines and
+    no warning; verbose (pip then shows what setuptools prints while it builds), not one
+    warning line either. Without the Makefile's filter, setuptools' one message about editable
+    installs is there (and only it)."""
     import os
+    import re
 
     # A user's shell: no pip configuration of this machine's, bytecode written (setuptools
     # warns when it is switched off).
     env = {k: v for k, v in os.environ.items() if not k.startswith("PIP_") and k != "PYTHONDONTWRITEBYTECODE"}
     env["PIP_CONFIG_FILE"] = os.devnull
     env["PIP_DISABLE_PIP_VERSION_CHECK"] = "1"
-    def install(venv: str, *flags: str) -> list[str]:
+
+    def install(venv: str, *flags: str, extra: dict | None = None) -> list[str]:
         python = _fresh_venv(tmp_path, venv)
         out = subprocess.run([str(python), "-m", "pip", "install", "--no-deps", "--no-build-isolation", "-e", str(ROOT),
-                              *flags], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+                              *flags], capture_output=True, text=True, env={**env, **(extra or {})}, cwd=tmp_path,
+                             timeout=600)
         assert out.returncode == 0, out.stderr[-3000:]
         return (out.stdout + out.stderr).splitlines()
 
-    shown = install("plain")
+    make = _makefile_build_env()
+    shown = install("plain", extra=make)
     # pip's own progress: obtaining, three build steps (started, finished), the wheel, installing
     assert shown[-1].startswith("Successfully installed morphdev") and len(shown) <= 16, "\n".join(shown)
-    assert not any("warning" in line.lower() for line in shown), "\n".join(shown)
-    verbose = install("verbose", "-v")
+    assert not any(re.search(WARNING_LINE, line) or "warning" in line.lower() for line in shown), "\n".join(shown)
+    verbose = install("verbose", "-v", extra=make)
     assert any("running build_py" in line for line in verbose), "\n".join(verbose[-40:])
-    warnings = [line for line in verbose if "warning" in line.lower() or "deprecat" in line.lower()]
+    warnings = [line for line in verbose if re.search(WARNING_LINE, line) or "deprecat" in line.lower()]
     assert not warnings, "\n".join(warnings[:20])
+    unfiltered = [line for line in install("unfiltered", "-v") if re.search(WARNING_LINE, line)]
+    assert len(unfiltered) == 1 and "Editable installation." in unfiltered[0], "\n".join(unfiltered)
