@@ -22,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .bodycheck import check_body, lowest_point
 from .config import ConfigError
 from .exits import fail
 
@@ -67,11 +68,9 @@ class Standing:
                 f"drift {self.drift * 1000:.1f} mm, tilt {self.tilt:.1f} deg")
 
 
-def standing(sim_name: str, sim, body, seconds: float) -> tuple[Standing, object]:
-    """Leave ``body`` on zero targets for ``seconds`` on ``sim`` (its episode sets the length);
-    how it stood, and the trajectory."""
-    from .bodycheck import lowest_point
-
+def standing(sim_name: str, sim, body) -> tuple[Standing, object]:
+    """Leave ``body`` on zero targets on ``sim`` for one episode (its length: the simulator's
+    episode); how it stood, and the trajectory."""
     steps = sim.episode.control_steps
     trajectory = sim.trajectory(body, np.zeros((steps, body.n_controls)))
     root = np.asarray(trajectory.positions[:, 0], dtype=float)
@@ -84,10 +83,8 @@ def standing(sim_name: str, sim, body, seconds: float) -> tuple[Standing, object
 
 def describe(name: str, plugin: str, morphology, body) -> list[str]:
     """The body's data, as lines: a summary, its links, its joints, its controls."""
-    from .bodycheck import lowest_point
-
     z, lowest = lowest_point(body)
-    growth = [j for j in body.growth_joints]
+    growth = body.growth_joints
     quantity = morphology.quantity
     lines = [f"morph={name} (plugin {plugin}) at stage {body.stage:g}: body {body.name}, {len(body.links)} links, "
              f"{len(body.joints)} joints ({body.n_controls} controlled, {len(growth)} growth), total mass "
@@ -171,9 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         for stage in stages:
             body = morphology.body(stage)
-            from .bodycheck import check_body
-
-            try:
+            try:  # plan() checked stages 0 and 1; a stage of the command line's too
                 check_body(body, f"morphology {p.names['morph']} at stage {stage:g}")
             except ConfigError as err:
                 fail(str(err))
@@ -190,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
                 if isinstance(sim, str):
                     print(f"    {name}: cannot run here ({sim})")
                     continue
-                result, trajectory = standing(name, sim, body, steps * p.run.episode.control_dt)
+                result, trajectory = standing(name, sim, body)
                 print(f"    {result.line()}")
                 if not result.stands:
                     fallen.append(f"{name} at stage {stage:g}")
