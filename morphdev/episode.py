@@ -131,7 +131,8 @@ def fallen_at(root_path: np.ndarray, body, ep: EpisodeConfig) -> np.ndarray:
         if ep.fall_when in ("touch", "tilt_or_touch"):
             root = body.root
             local = np.asarray(root.center, dtype=float) + _CORNERS * np.asarray(root.size, dtype=float)
-            z = pos[..., None, 2] + _rotate(quat[..., None, :], np.broadcast_to(local, (*quat.shape[:-1], 8, 3)))[..., 2]
+            corners = np.broadcast_to(local, (*quat.shape[:-1], 8, 3))
+            z = pos[..., None, 2] + _rotate(quat[..., None, :], corners)[..., 2]
             down |= z.min(axis=-1) <= ep.fall_height
     down &= np.all(np.isfinite(path), axis=-1)
     first = np.argmax(down, axis=1)

@@ -28,7 +28,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                                      epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("source", type=Path, help="a run directory (its recording.rrd) or an .rrd file")
     parser.add_argument("--out", type=Path, default=None,
-                        help="output file: .gif (Pillow), .png (filmstrip) or .mp4 (ffmpeg: the system's or imageio-ffmpeg's); "
+                        help="output file: .gif (Pillow), .png (filmstrip) or .mp4 (ffmpeg: the system's or "
+                             "imageio-ffmpeg's); "
                              "default <recording's folder>/gait-g<generation>.gif")
     parser.add_argument("--generation", type=int, default=None,
                         help="which recorded generation's episode (default: the last recorded)")

@@ -292,7 +292,8 @@ def sweep_instead_of_run(path: Path) -> str | None:
     if runs:
         named = ", ".join(str(r) for r in runs[:3]) + (" ..." if len(runs) > 3 else "")
         return f"{path}: this is a sweep of {len(runs)} runs, not a run; give one of its runs: {named}"
-    sweeps = sorted(p.parent for p in path.glob("*/multirun.yaml")) or sorted(p.parent for p in path.glob("*/*/multirun.yaml"))
+    sweeps = (sorted(p.parent for p in path.glob("*/multirun.yaml"))
+              or sorted(p.parent for p in path.glob("*/*/multirun.yaml")))  # a day's folder, or multirun/
     for sweep in sweeps:
         runs = runs_in(sweep)
         if runs:
