@@ -65,7 +65,12 @@ def window(episode: Episode, frame: int, size: np.ndarray | None = None) -> np.n
     return np.array([[mid[0] - half[0], mid[0] + half[0]], [mid[1] - half[1], mid[1] + half[1]], [0.0, top]])
 
 
-def draw(ax, episode: Episode, frame: int, limits: np.ndarray, title: str = "") -> None:
+#: How far the 3D box is drawn into its panel: one panel alone (a GIF, MP4 or a one-frame PNG)
+#: is drawn closer than panels side by side, whose labels would overlap their neighbours'.
+ZOOM_ALONE, ZOOM_SIDE_BY_SIDE = 1.25, 1.1
+
+
+def draw(ax, episode: Episode, frame: int, limits: np.ndarray, title: str = "", zoom: float = ZOOM_ALONE) -> None:
     """Draw ``frame`` into the 3D axes ``ax``: ground, the body's track so far, the boxes and
     the prismatic joints' slides, inside ``limits`` (:func:`window`)."""
     ax.cla()
@@ -90,7 +95,7 @@ def draw(ax, episode: Episode, frame: int, limits: np.ndarray, title: str = "") 
         ax.add_collection3d(Line3DCollection(list(episode.slides[frame]), colors=[_SLIDE_COLOUR], linewidths=2.5,
                                              zorder=3))
     ax.set(xlim=limits[0], ylim=limits[1], zlim=limits[2], xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
-    ax.set_box_aspect(np.ptp(limits, axis=1), zoom=1.1)  # metres the same length on every axis
+    ax.set_box_aspect(np.ptp(limits, axis=1), zoom=zoom)  # metres the same length on every axis
     ax.view_init(elev=22, azim=-60)
     ax.tick_params(labelsize=6)
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
@@ -111,7 +116,8 @@ def filmstrip(episode: Episode, out: Path, frames: int = 6, dpi: int = 120, titl
     fig = plt.figure(figsize=(4.0 * len(picked), 3.6))
     for i, frame in enumerate(picked, start=1):
         draw(fig.add_subplot(1, len(picked), i, projection="3d"), episode, frame, window(episode, frame, size),
-             f"t = {episode.times[frame]:.2f} s, x {episode.centers[frame, 0, 0] - episode.centers[0, 0, 0]:+.3f} m")
+             f"t = {episode.times[frame]:.2f} s, x {episode.centers[frame, 0, 0] - episode.centers[0, 0, 0]:+.3f} m",
+             zoom=ZOOM_ALONE if len(picked) == 1 else ZOOM_SIDE_BY_SIDE)
     fig.suptitle(title or f"generation {episode.generation}: the recorded episode, {len(picked)} of {episode.frames} "
                           "frames")
     fig.savefig(out, dpi=dpi, bbox_inches="tight")
