@@ -34,7 +34,7 @@ from .config import ConfigError, RunConfig, validate_section
 from .evaluator import SimulatorSpec
 from .learner import OPEN_LOOP_INPUTS, input_size
 from .plugins import GROUP_KINDS, get_plugin_manager, get_registry
-from . import checkpoint
+from . import checkpoint, runindex
 from .exits import EXIT_WRITE_FAILED, Stopped, exit_code, ignore_stops, restore_handlers, stop_reason
 from .outputs import core_outputs, summary_of
 from .progress import Progress, done_text
@@ -115,8 +115,10 @@ def check_development(p: Plan) -> None:
     keys). Builds the morphology, schedule and development, which import no engine and
     simulate nothing."""
     morphology = make_part(p, "morphology", "morph")
+    morphology_facts(morphology, p.names["morph"])
     for stage in (0.0, 1.0):
         check_body(morphology.body(stage), f"morphology {p.names['morph']} at stage {stage:g}")
+    check_fall(p, morphology)
     development = build_development(p, morphology, make_part(p, "growth", "growth"))
     if development.genes:
         learner_factory(p, len(development.genes))
@@ -134,6 +136,34 @@ def check_contacts(p: Plan) -> None:
         raise ConfigError(f"learner={p.names['learner']}: its descriptor reads the feet's ground contacts, which "
                           f"sim={p.names['sim']} does not report; use {' or '.join(f'sim={n}' for n in able) or 'none'}, "
                           "or a descriptor without contacts (learner/descriptor=displacement)")
+
+
+def check_fall(p: Plan, morphology) -> None:
+    """Refuse (``ConfigError``, one line) an ``episode.fall`` the run cannot score: on a
+    simulator that does not report its root's path, or with ``touch`` on a body whose root
+    starts within ``fall_height`` of the ground (every episode would count as fallen at once)."""
+    ep = p.run.episode
+    if ep.fall == "none":
+        return
+    sim = p.names["sim"]
+    if not getattr(get_registry().entry("simulator", sim).factory, "reports_root_path", False):
+        able = [n for n in get_registry().names("simulator")
+                if getattr(get_registry().entry("simulator", n).factory, "reports_root_path", False)]
+        raise ConfigError(f"episode.fall={ep.fall}: sim={sim} does not report its root's path, which a fall is "
+                          f"judged on; use episode.fall=none, or {' or '.join(f'sim={n}' for n in able) or 'none'}")
+    if ep.fall_when in ("touch", "tilt_or_touch"):
+        from .bodycheck import link_positions
+
+        for stage in (0.0, 1.0):
+            body = morphology.body(stage)
+            root = body.root
+            low = link_positions(body)[root.name][2] + root.center[2] - root.size[2] / 2
+            if low <= ep.fall_height:
+                raise ConfigError(
+                    f"episode.fall_when={ep.fall_when}: morphology {p.names['morph']}'s root link starts "
+                    f"{low * 1000:.1f} mm above the ground at stage {stage:g}, within episode.fall_height="
+                    f"{ep.fall_height:g} m: every episode would count as fallen from its start; use "
+                    "episode.fall_when=tilt, or a lower episode.fall_height")
 
 
 def seed_everything(seed: int) -> None:
@@ -170,8 +200,10 @@ def run_experiment(p: Plan, run_dir: Path, config: dict | None = None, options: 
         quantity = make_part(p, "morphology", "morph").quantity
         report = Progress(p.run.generations, min(first, p.run.generations), enabled=p.run.progress,
                           bar=bar, label=label, quantity=quantity)
+        runindex.note_unfinished(out.path, fp, p.run.generations)
         try:
             summary = _run(p, out, fp, saved, dict(options or {}), report)
+            runindex.note_finished(out.path)
             report.end_bar()
             if p.run.progress:
                 report.note(done_text(summary, out.path, quantity))
@@ -197,7 +229,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
     try:
         parts = build_parts(p)
         evaluator = parts[3]
-        run = Run(p, out, fp, parts, _description(p, options, parts[1]), get_plugin_manager())
+        run = Run(p, out, fp, parts, _description(p, options, parts[0], parts[1]), get_plugin_manager())
         if saved is not None:
             run.rows, run.evaluations, run.best_ever = saved["rows"], saved["evaluations"], saved["best_ever"]
             run.best, run.wall_before = saved.get("best"), float(saved.get("wall_s", 0.0))
@@ -291,6 +323,8 @@ def _generation(run: Run, g: int, hook) -> None:
                       time.perf_counter() - t0)
     row.update(learner_values(run.learner))
     row.update(run.development.history_values(lives))
+    if result.fallen is not None:  # episode.fall: the episodes that fell
+        row["fallen"] = int(result.fallen.sum())
     run.rows.append(row)
     run.generation, run.stage, run.body, run.result, run.lifetimes = g, stage, lives.body, result, lives
     # One generation in flight: the previous one's files are on disk (or its failed write is
@@ -306,8 +340,8 @@ def _drain(run: Run | None) -> BaseException | None:
 
 
 def _write_failed(report: Progress, err: WriteFailed, run: Run | None, saved: dict | None, path: Path) -> None:
-    report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), path)} once there is "
-                "room again", error=True)
+    report.note(f"morphdev: error: {err}; {_saved_text(_last_saved(run, saved), path, ' once there is room')}",
+                error=True)
     raise SystemExit(EXIT_WRITE_FAILED) from None
 
 
@@ -318,24 +352,43 @@ def _last_saved(run: Run | None, saved: dict | None) -> int:
     return saved["generation"] if saved is not None else -1
 
 
-def _description(p: Plan, options: dict, growth) -> dict:
+# The keys of best.json and summary.json that the run writes itself: a morphology's
+# description() may not set them.
+RUN_DESCRIPTION_KEYS = frozenset({
+    "growth", "development", "options", "names", "experiment",  # the run's description
+    "learner", "fitness", "generation", "stage", "sim", "controller",  # best.json
+    "final_best", "best_ever", "generations", "seed", "evaluations", "unstable", "wall_s", "final_stage",
+    "versions",  # summary.json
+})
+
+
+def morphology_facts(morphology, name: str) -> dict:
+    """The morphology's :meth:`~morphdev.morphology.Morphology.description`, refused
+    (``ConfigError``, one line) where it would set a key the run writes itself."""
+    facts = dict(morphology.description() or {})
+    own = {"morph", "morph_plugin", morphology.quantity.name}
+    taken = sorted(str(k) for k in facts if k in RUN_DESCRIPTION_KEYS or k in own or str(k).startswith("final_"))
+    if taken:
+        raise ConfigError(f"morphology {name}: description() sets {', '.join(taken)}, which the run writes "
+                          "itself into best.json and summary.json; give those facts other names")
+    return facts
+
+
+def _description(p: Plan, options: dict, morphology, growth) -> dict:
     """What a reader of best.json and summary.json needs to know the run without its config.
 
     ``options`` (the config group choices, ``morph: octopod``) and ``names`` (the registered
     plugin building each part, ``morph: legged``) get the same groups in the same order;
     ``morph`` is the option and ``morph_plugin`` the plugin. A run given no options (built
     in-process, not by Hydra) has none to name: they are null there, never the plugin's
-    name (an option of a group and a plugin of its kind are two name spaces).
+    name (an option of a group and a plugin of its kind are two name spaces). What else
+    names the body is the morphology's own :meth:`~morphdev.morphology.Morphology.description`.
     """
     groups = [g for g in GROUP_KINDS if g in p.names]
     # ``record`` is a section of config.yaml, not a group: the recorder it names is the choice.
     chosen = {g: options.get(g, p.names[g] if g == "record" else None) for g in groups}
-    morph_cfg = p.configs["morph"]
     body = {"morph": chosen["morph"], "morph_plugin": p.names["morph"]}
-    if getattr(morph_cfg, "legs", None) is not None:
-        body["legs"] = morph_cfg.legs
-    if getattr(morph_cfg, "grows", None) is not None:
-        body["grows"] = morph_cfg.grows
+    body.update(morphology_facts(morphology, p.names["morph"]))
     schedule = dataclasses.asdict(p.configs["growth"]) if dataclasses.is_dataclass(p.configs["growth"]) else {}
     grow = {"option": chosen["growth"], **schedule, "ends_at": int(growth.ends_at())}
     dev_cfg = p.configs["development"]
@@ -365,11 +418,12 @@ def growth_note(growth, generations: int, grow: dict, plugin: str = "?") -> str:
             f"{generations - 1} (generations={generations}): {stops}; generations={ends + 1} or more grows it fully")
 
 
-def _saved_text(last_saved: int, path: Path) -> str:
-    """What is on disk after a stop, and what to do about it."""
+def _saved_text(last_saved: int, path: Path, when: str = "") -> str:
+    """What is on disk after a stop, and what to do about it (``when``: after what)."""
     if last_saved < 0:
-        return f"nothing saved yet in {path}; run the same command again to start the run"
-    return f"generations up to {last_saved} are saved in {path}; run the same command again to resume"
+        return f"nothing saved yet in {path}; run the same command again{when} to start the run"
+    return (f"generations up to {last_saved} are saved in {path}; run the same command again{when} to resume "
+            f"(from any directory: python -m morphdev resume={Path(path).resolve()})")
 
 
 def _quiet_stop() -> dict:

@@ -32,17 +32,35 @@ def read_targets(path: Path, names: list[str]) -> np.ndarray:
         fail(f"{path}: the header must name each control once: missing {missing or 'none'}, "
              f"unknown {unknown or 'none'} (the controls, in order: {', '.join(names)})")
     order = [header.index(n) for n in names]
-    try:
-        data = np.array([[float(r[i]) for i in order] for r in rows[1:] if r], dtype=float)
-    except (ValueError, IndexError) as err:
-        fail(f"{path}: every row needs {len(header)} numbers (radians): {err}")
+    data = []
+    for line, row in enumerate(rows[1:], start=2):
+        if not row:
+            continue
+        if len(row) != len(header):
+            fail(f"{path}: row {line} has {len(row)} number{'s' if len(row) != 1 else ''}; every row needs "
+                 f"{len(header)}, one per column of the header (radians)")
+        try:
+            data.append([float(row[i]) for i in order])
+        except ValueError:
+            bad = next(i for i in order if not _is_number(row[i]))
+            fail(f"{path}: row {line}, column {header[bad]}: {row[bad].strip()!r} is not a number (radians)")
+    data = np.array(data, dtype=float)
     if data.size == 0 or not np.all(np.isfinite(data)):
         fail(f"{path}: needs at least one row of finite numbers (radians)")
     return data
 
 
-def replay_targets(path: Path, overrides: list[str], stage: float) -> dict:
-    """Simulate the target file on the composed config; return fitness and displacement."""
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def replay_targets(path: Path, overrides: list[str], stage: float, capture: bool = False) -> dict:
+    """Simulate the target file on the composed config; return fitness and displacement
+    (``capture``: and the episode's body and trajectory, ``episode``, to draw it)."""
     from .episode import fitness_from
     from .experiment import plan
     from .plugins import get_registry
@@ -63,9 +81,10 @@ def replay_targets(path: Path, overrides: list[str], stage: float) -> dict:
     sim = p.spec().build()
     try:
         raw = sim.simulate_batch(body, targets[None])
+        episode = (body, sim.trajectory(body, targets)) if capture else None
     finally:
         sim.close()
     fitness, unstable = fitness_from(raw.front_start, raw.front_end, raw.unstable, p.run.episode, body.front_x0)
     return {"fitness": float(fitness[0]), "fitness_kind": p.run.episode.fitness,
             "forward": float(raw.front_end[0, 0] - raw.front_start[0, 0]), "unstable": bool(unstable[0]),
-            "sim": p.names["sim"], "morph": body.name, "stage": stage}
+            "sim": p.names["sim"], "morph": body.name, "stage": stage, "episode": episode}

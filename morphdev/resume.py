@@ -85,20 +85,29 @@ def _set_here(parsed, key: str) -> bool:
     return any(ov.key_or_group == key for ov in parsed)
 
 
+def run_dir_given(cfg, parsed) -> bool:
+    """Whether the single run's directory is fixed (``hydra.run.dir``, on the command line or
+    in a preset) rather than a new one per command (a ``${now:...}`` pattern)."""
+    return _set_here(parsed, "hydra.run.dir") or _pattern_root(_raw(cfg, "run")) is None
+
+
 def run_dir_for(argv: list[str], cfg, parsed, fresh: bool) -> tuple[str, list[str]]:
     """The single run's directory, and ``argv`` with it fixed (Hydra would evaluate a pattern again)."""
     from . import checkpoint
 
     run_dir = str(cfg.hydra.run.dir)
-    where = None if _set_here(parsed, "hydra.run.dir") else _pattern_root(_raw(cfg, "run"))
+    where = None if run_dir_given(cfg, parsed) else _pattern_root(_raw(cfg, "run"))
     if where is None:
         if fresh and (Path(run_dir) / checkpoint.FILE).exists():
             fail(f"resume=new: {run_dir} holds a run already; choose another hydra.run.dir, "
                  "or leave out resume=new to continue it")
         return run_dir, argv
-    found = None if fresh else checkpoint.find_unfinished(
-        *where, checkpoint.fingerprint(_task_config(cfg)), int(cfg.generations))
+    fp = checkpoint.fingerprint(_task_config(cfg))
+    found = None if fresh else checkpoint.find_unfinished(*where, fp, int(cfg.generations))
     if found is None:
+        hint = None if fresh else unfinished_elsewhere(where, fp, int(cfg.generations))
+        if hint:
+            print(hint, flush=True)
         # Hydra evaluates ${now:...} again when the run starts: fixed here, so that the run
         # goes where it was checked, and not into another command's directory of the same second.
         run_dir = unused_dir(run_dir)
@@ -108,6 +117,38 @@ def run_dir_for(argv: list[str], cfg, parsed, fresh: bool) -> tuple[str, list[st
     print(f"morphdev: continuing the unfinished run of this command in {path} (generations 0-{g} of "
           f"{cfg.generations} saved); resume=new starts a fresh one", flush=True)
     return str(path), [*argv, f"hydra.run.dir={path}"]
+
+
+def unfinished_elsewhere(where: tuple[Path, int], fp: str, generations: int) -> str | None:
+    """The note for an unfinished run of the same config that this command does not continue
+    (``where``: the root of this command's run directories and their depth): one there with
+    other ``generations``, or one started from another directory (:mod:`morphdev.runindex`),
+    and how to continue it; None when there is none."""
+    from . import checkpoint, runindex
+
+    root, depth = where
+    here = Path(root).resolve()
+    candidates = []
+    other = checkpoint.find_unfinished(root, depth, fp, None)
+    if other is not None:
+        candidates.append((other[0], checkpoint.configured_generations(other[0])))
+    for entry in runindex.unfinished(fp):
+        if not entry["dir"].is_relative_to(here):
+            candidates.append((entry["dir"], entry["generations"]))
+    for run, wanted in candidates:
+        try:
+            data = checkpoint.load(run)
+        except ConfigError:
+            continue
+        if data is None or data.get("learner") is None:
+            continue
+        where = ("started from another directory" if not Path(run).resolve().is_relative_to(here)
+                 else f"with generations={wanted}")
+        more = f" generations={generations}" if wanted != generations else ""
+        return (f"morphdev: note: an unfinished run of this config is in {Path(run).resolve()} ({where}; generations "
+                f"0-{data['generation']} of {wanted} saved); this command starts a new run; to continue that one "
+                f"instead: python -m morphdev resume={Path(run).resolve()}{more}")
+    return None
 
 
 def _task_config(cfg) -> dict:
@@ -165,11 +206,19 @@ def _sweep_jobs(cfg, task: list[str], loader) -> int:
         return 0
 
 
-def guard_run_dir(run_dir: str, cfg) -> None:
+#: How to run beside a busy directory, by where it came from (``RunDirBusy.advised``).
+BUSY_CHOSEN = "start a fresh run beside it: the same command with resume=new"
+BUSY_GIVEN = "run elsewhere: give another hydra.run.dir"
+BUSY_SWEEP = "run the sweep elsewhere: give another hydra.sweep.dir"
+
+
+def guard_run_dir(run_dir: str, cfg, given: bool = True) -> None:
     """An existing run directory: take its lock for this process and check its files.
 
     Before Hydra writes ``.hydra/`` or its log there: a second writer, a corrupt file or a
-    checkpoint of another config is refused (one line) with the directory as it was. A sweep's
+    checkpoint of another config is refused (one line) with the directory as it was; a busy
+    directory's line says how to run beside it (``given``: the directory came from
+    ``hydra.run.dir``, where ``resume=new`` is refused, else the command chose it). A sweep's
     jobs skip this; each locks and checks its own directory when it starts.
     """
     from . import checkpoint, rundir
@@ -180,7 +229,7 @@ def guard_run_dir(run_dir: str, cfg) -> None:
     try:
         rundir.lock(path)
     except rundir.RunDirBusy as err:
-        fail(str(err), EXIT_BUSY)
+        fail(err.advised(BUSY_GIVEN if given else BUSY_CHOSEN), EXIT_BUSY)
     try:
         checkpoint.inspect(path, checkpoint.fingerprint(_task_config(cfg)))
     except ConfigError as err:

@@ -1,8 +1,9 @@
 """A run's directory: history.csv, best.json, summary.json, written so a reader never sees half a file.
 
 One writer per directory: :func:`locked` holds an exclusive ``flock`` on ``.morphdev.lock``
-for the run's life. The kernel drops the lock when its holder dies (even by ``kill -9``), so
-a stale lock never needs cleaning up. A write that fails (disk full, quota, I/O error) raises
+for the run's life and removes the file when the run ends. The kernel drops the lock when
+its holder dies (even by ``kill -9``, which leaves the file), so a stale lock never needs
+cleaning up. A write that fails (disk full, quota, I/O error) raises
 :class:`WriteFailed` naming the file, and leaves the file as it was before the write.
 """
 from __future__ import annotations
@@ -50,12 +51,20 @@ class WriteFailed(Exception):
 
 
 class RunDirBusy(Exception):
-    """Another process holds the run directory's lock."""
+    """Another process holds the run directory's lock.
+
+    ``str()`` is the one line a command prints; :meth:`advised` words its way out for where
+    the directory came from (chosen by the command, or given with ``hydra.run.dir``).
+    """
 
     def __init__(self, path: Path, holder: str):
         self.path, self.holder = Path(path), holder
-        super().__init__(f"run directory {self.path} is in use by another morphdev process ({holder}); "
-                         "wait for it to end or stop it, or run elsewhere (resume=new, or another hydra.run.dir)")
+        super().__init__(self.advised("run elsewhere: give another hydra.run.dir (a sweep: hydra.sweep.dir)"))
+
+    def advised(self, elsewhere: str) -> str:
+        """The line, ending with ``elsewhere``: how to run without waiting."""
+        return (f"run directory {self.path} is in use by another morphdev process ({self.holder}); "
+                f"wait for it to end or stop it, or {elsewhere}")
 
 
 def write_json(path: Path, data: Any, indent: int | None = 2) -> None:
@@ -120,42 +129,68 @@ def lock(path: Path) -> bool:
     """Lock run directory ``path`` (created if missing) for this process; RunDirBusy if taken.
 
     Returns False if this process held the lock already, True if it took it now. The lock
-    file keeps the holder's pid and host, for the message another process gets.
+    file keeps the holder's pid and host, for the message another process gets; the holder
+    removes it when it lets go (:func:`unlock`), so a directory with a ``.morphdev.lock`` is
+    one a process is running, or one whose process was killed (``kill -9``: the kernel let go
+    of the lock, and the next run takes it).
     """
     key = Path(path).resolve()
     if key in _held or fcntl is None:
         return False
     key.mkdir(parents=True, exist_ok=True)
-    fd = os.open(key / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+    file = key / LOCK_FILE
+    while True:
+        fd = os.open(file, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+            os.close(fd)
+            who = f"pid {holder[0]} on {holder[1]}" if len(holder) >= 2 else "pid unknown"
+            raise RunDirBusy(key, who) from None
+        if _is_at(fd, file):
+            break
+        # The holder removed the file as it let go, after this process opened it: the lock
+        # taken is on a file no longer there. Lock the one at the path now.
         os.close(fd)
-        who = f"pid {holder[0]} on {holder[1]}" if len(holder) >= 2 else "pid unknown"
-        raise RunDirBusy(key, who) from None
     os.ftruncate(fd, 0)
     os.pwrite(fd, f"{os.getpid()} {socket.gethostname()}\n".encode(), 0)
     _held[key] = fd
     return True
 
 
+def _is_at(fd: int, file: Path) -> bool:
+    """Whether the open file ``fd`` is the one at ``file`` (not one removed since it was opened)."""
+    try:
+        here, there = os.fstat(fd), os.stat(file)
+    except OSError:
+        return False
+    return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
+
+
 def unlock(path: Path) -> None:
-    """Release the lock this process holds on ``path`` (no-op if it holds none)."""
-    fd = _held.pop(Path(path).resolve(), None)
+    """Release the lock this process holds on ``path`` and remove its file (no-op if it holds none).
+
+    The file is removed while the lock is held, so no other process can hold a lock on it
+    then; one that opened it before and locks it after finds it gone and locks a new one.
+    """
+    key = Path(path).resolve()
+    fd = _held.pop(key, None)
     if fd is not None:
+        with contextlib.suppress(OSError):
+            os.unlink(key / LOCK_FILE)
         os.close(fd)  # closing the only descriptor releases the flock
 
 
 @contextlib.contextmanager
 def locked(path: Path) -> Iterator[None]:
-    """Hold ``path``'s lock in the block; one taken earlier by this process is kept after it."""
-    took = lock(path)
+    """Hold ``path``'s lock in the block (taken now, or kept from earlier in this process);
+    let go of it, and remove its file, when the block ends: the run is over."""
+    lock(path)
     try:
         yield
     finally:
-        if took:
-            unlock(path)
+        unlock(path)
 
 
 class RunDir:
@@ -235,6 +270,37 @@ def finished(run: Path) -> bool:
         return (run / "summary.json").stat().st_mtime >= (run / "checkpoint.json").stat().st_mtime
     except OSError:
         return False
+
+
+def runs_in(folder: Path) -> list[Path]:
+    """The run directories (they hold ``.hydra/``) directly inside ``folder``, in natural order
+    (``2`` before ``10``)."""
+    try:
+        found = [d for d in Path(folder).iterdir() if (d / ".hydra").is_dir()]
+    except OSError:
+        return []
+    return sorted(found, key=lambda d: [int(t) if t.isdigit() else t for t in d.name.replace("_", " ").split()])
+
+
+def sweep_instead_of_run(path: Path) -> str | None:
+    """The line a command that takes one run prints when ``path`` is a sweep (or a folder of
+    sweeps) instead: which runs to give. None when ``path`` is not one."""
+    path = Path(path)
+    if (path / ".hydra").is_dir():
+        return None
+    runs = runs_in(path)
+    if runs:
+        named = ", ".join(str(r) for r in runs[:3]) + (" ..." if len(runs) > 3 else "")
+        return f"{path}: this is a sweep of {len(runs)} runs, not a run; give one of its runs: {named}"
+    sweeps = (sorted(p.parent for p in path.glob("*/multirun.yaml"))
+              or sorted(p.parent for p in path.glob("*/*/multirun.yaml")))  # a day's folder, or multirun/
+    for sweep in sweeps:
+        runs = runs_in(sweep)
+        if runs:
+            many = len(sweeps) > 1
+            return (f"{path}: holds {len(sweeps)} sweep{'s' if many else ''}, not a run; give one of "
+                    f"{'their' if many else 'its'} runs, e.g. {runs[0]}")
+    return None
 
 
 def find_unfinished_sweep(root: Path, depth: int, task: list[str], jobs: int) -> tuple[Path, int] | None:

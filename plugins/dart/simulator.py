@@ -20,7 +20,8 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import (BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory, padded_path,
+                                wants_root_path)
 
 from .config import DartConfig
 
@@ -60,6 +61,8 @@ class DartSimulator(Simulator):
     # so the default evaluator uses worker processes for DART instead.
     native_batch = False
     #: Same controls after a reset give the same fitness within this (not bitwise).
+    #: The root node's transform after every control step: episode.fall.
+    reports_root_path = True
     deterministic = 1e-9
     #: Contacts from the world's last collision result after every physics step (read only).
     reports_contacts = True
@@ -138,6 +141,12 @@ class DartSimulator(Simulator):
                     contacts[s, l] = True
 
         return record
+
+    @staticmethod
+    def _root_frame(cb) -> list[float]:
+        """The root link's frame (its node's transform): position and (w, x, y, z) orientation."""
+        tf = cb.nodes[0].getWorldTransform()
+        return [*np.asarray(tf.translation(), dtype=float).tolist(), *quaternion_wxyz(tf.rotation()).tolist()]
 
     def _episode(
         self, body: Body, targets_at, on_control_step=None, on_physics_step=None, cb=None,
@@ -293,14 +302,20 @@ class DartSimulator(Simulator):
         contacts = self.no_contacts(p, len(body.links)) if self.contacts else None
         if growth is not None:
             self._check_growth(self.compiled(body), growth, p)
+        K = self.episode.control_steps
+        roots = np.empty((p, K + 1, 7)) if wants_root_path(self.episode) else None
 
         def run(lane: "DartSimulator", rows: range) -> None:
             cb = lane.compiled(body)  # once per batch: hashing body.key() per episode showed in profiles
             for i in rows:
                 one = None if growth is None else growth.part(i, i + 1)
+                poses = None if roots is None else []
+                record = None if poses is None else (lambda cb, poses=poses: poses.append(lane._root_frame(cb)))
                 start[i], end[i], unstable[i] = lane._episode(body, lambda k, obs, i=i: targets[i, k], cb=cb,
-                                                              growth=one,
+                                                              growth=one, on_control_step=record,
                                                               contacts=None if contacts is None else contacts[i])
+                if roots is not None:
+                    roots[i] = padded_path(poses, K)
 
         n = max(1, min(int(threads), p))
         if n == 1:
@@ -311,7 +326,7 @@ class DartSimulator(Simulator):
             futures = [self._pool.submit(run, lane, range(c[0], c[-1] + 1)) for lane, c in zip(lanes, chunks) if len(c)]
             for f in futures:
                 f.result()
-        return BatchResult(front_start=start, front_end=end, unstable=unstable, contacts=contacts)
+        return BatchResult(front_start=start, front_end=end, unstable=unstable, contacts=contacts, root_path=roots)
 
     def _lanes(self, n: int) -> list["DartSimulator"]:
         """``n`` simulators (this one first), each with its own worlds, and a pool of ``n``."""
@@ -331,9 +346,13 @@ class DartSimulator(Simulator):
         if growth is not None:
             self._check_growth(self.compiled(body), growth, 1)
         contacts = self.no_contacts(1, len(body.links)) if self.contacts else None
+        poses = [] if wants_root_path(self.episode) else None
+        record = None if poses is None else (lambda cb: poses.append(self._root_frame(cb)))
         s, e, u = self._episode(body, lambda k, obs: np.asarray(policy(k, obs), dtype=float), growth=growth,
-                                contacts=None if contacts is None else contacts[0])
-        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), contacts=contacts)
+                                on_control_step=record, contacts=None if contacts is None else contacts[0])
+        roots = None if poses is None else padded_path(poses, self.episode.control_steps)[None]
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), contacts=contacts,
+                           root_path=roots)
 
     def trajectory(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None) -> Trajectory:
         """Every link's box-centre pose at the start and after each control step (``growth``:

@@ -25,21 +25,26 @@ def contiguous_slices(population: int, workers: int) -> list[tuple[int, int]]:
 
 
 def result_to_arrays(result: BatchResult) -> tuple[np.ndarray, ...]:
-    """A batch result as three numpy arrays (what crosses back from a worker), and its
-    contacts as a fourth when the simulator reports them."""
+    """A batch result as numpy arrays (what crosses back from a worker): front start, front
+    end, unstable, then the contacts and the root path, each None unless the simulator
+    reports them (contacts) or the episode asked for it (root path)."""
     arrays = (np.asarray(result.front_start, dtype=float), np.asarray(result.front_end, dtype=float),
               np.asarray(result.unstable, dtype=bool))
-    return arrays if result.contacts is None else (*arrays, np.asarray(result.contacts, dtype=bool))
+    contacts = None if result.contacts is None else np.asarray(result.contacts, dtype=bool)
+    root = None if result.root_path is None else np.asarray(result.root_path, dtype=float)
+    return (*arrays, contacts, root)
 
 
 def arrays_to_result(parts: list[tuple[np.ndarray, ...]]) -> BatchResult:
     """Join the slices' arrays, in slice order, into one :class:`BatchResult`."""
-    contacts = parts and all(len(p) > 3 for p in parts)
+    contacts = [p[3] if len(p) > 3 else None for p in parts]
+    roots = [p[4] if len(p) > 4 else None for p in parts]
     return BatchResult(
         front_start=np.concatenate([p[0] for p in parts]),
         front_end=np.concatenate([p[1] for p in parts]),
         unstable=np.concatenate([p[2] for p in parts]),
-        contacts=np.concatenate([p[3] for p in parts]) if contacts else None,
+        contacts=np.concatenate(contacts) if parts and all(c is not None for c in contacts) else None,
+        root_path=np.concatenate(roots) if parts and all(r is not None for r in roots) else None,
     )
 
 

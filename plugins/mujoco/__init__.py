@@ -28,6 +28,8 @@ mujoco_simulator.lifetime_growth = True
 mujoco_simulator.reports_contacts = True
 # ... and python -m morphdev.export which formats it writes.
 mujoco_simulator.export_formats = EXPORT_FORMATS
+# ... and whether it reports the root's path, which episode.fall is judged on.
+mujoco_simulator.reports_root_path = True
 
 
 def __getattr__(name: str):

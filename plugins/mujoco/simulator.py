@@ -24,7 +24,8 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import (BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory, padded_path,
+                                wants_root_path)
 
 from .compile import SETTABLE, Compiled, compile_body, pose
 from .config import EXPORT_FORMATS, MujocoConfig
@@ -62,6 +63,8 @@ class MujocoSimulator(Simulator):
     #: Growth joints follow a plan within the episode: their actuators' controls per step.
     lifetime_growth = True
     deterministic = "bitwise"  # same controls, same bits (any path, any thread count)
+    #: The root's free joint (its frame, qpos x y z qw qx qy qz) after every control step: episode.fall.
+    reports_root_path = True
     #: The V-REP servo's motor closes c / (1 + c) of its velocity error per step
     #: (c = vrep_stiffness, 3: 3/4), so the second step after a torque-limited start is
     #: 1/16 = 6.25 % short of the cap (compile.py).
@@ -201,15 +204,15 @@ class MujocoSimulator(Simulator):
         path = self.config.batch_path
         contacts = self.no_contacts(len(targets), len(body.links)) if self.contacts else None
         if path == "rollout":
-            qpos_end, ok = self._run_rollout(body, targets, threads, growth, contacts)
+            qpos_end, ok, roots = self._run_rollout(body, targets, threads, growth, contacts)
         elif path == "batch":
-            qpos_end, ok = self._run_batch(body, targets, threads, growth, contacts)
+            qpos_end, ok, roots = self._run_batch(body, targets, threads, growth, contacts)
         else:
-            qpos_end, ok = self._run_python(body, targets, growth, contacts)
-        return self._result(body, qpos_end, ok, growth, contacts)
+            qpos_end, ok, roots = self._run_python(body, targets, growth, contacts)
+        return self._result(body, qpos_end, ok, growth, roots, contacts)
 
     def _result(self, body: Body, qpos_end: np.ndarray, ok: np.ndarray, growth: GrowthPlan | None = None,
-                contacts: np.ndarray | None = None) -> BatchResult:
+                roots: np.ndarray | None = None, contacts: np.ndarray | None = None) -> BatchResult:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p = len(qpos_end)
@@ -223,10 +226,17 @@ class MujocoSimulator(Simulator):
             end[i] = self._front(c, d, qpos_end[i])
         if contacts is not None:
             contacts[~ok] = False  # an episode that blew up reports no contacts
-        return BatchResult(front_start=start, front_end=end, unstable=~ok, contacts=contacts)
+        return BatchResult(front_start=start, front_end=end, unstable=~ok, contacts=contacts, root_path=roots)
+
+    def _start_roots(self, c: Compiled, growth: GrowthPlan | None, episodes: int) -> np.ndarray:
+        """Each episode's root pose at the start [P, 7] (the root path's first entry)."""
+        r = c.root_qpos
+        if growth is None:
+            return np.tile(c.initial_qpos[r : r + 7], (episodes, 1))
+        return self._start_qpos(c, growth)[:, r : r + 7]
 
     def _run_rollout(self, body: Body, targets: np.ndarray, threads: int, growth: GrowthPlan | None = None,
-                     contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                     contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         c, datas = self._datas(body, threads)
         m = c.model
         d = datas[0]
@@ -252,7 +262,12 @@ class MujocoSimulator(Simulator):
         # The height is checked after each control step, as the other paths do.
         sub, pre = self.episode.substeps, self.episode.preroll_steps
         ok &= np.all(qpos[:, pre + sub - 1 :: sub, c.root_qpos + 2] < self.config.max_height, axis=1)
-        return qpos[:, -1].copy(), ok
+        roots = None
+        if wants_root_path(self.episode):
+            r = c.root_qpos
+            roots = np.concatenate([self._start_roots(c, growth, p)[:, None],
+                                    qpos[:, pre + sub - 1 :: sub, r : r + 7]], axis=1)
+        return qpos[:, -1].copy(), ok, roots
 
     def _pool(self, threads: int) -> mujoco.rollout.Rollout:
         # nthread=0 runs on the calling thread; a pool is kept per thread count.
@@ -263,7 +278,7 @@ class MujocoSimulator(Simulator):
         return pool
 
     def _run_batch(self, body: Body, targets: np.ndarray, threads: int, growth: GrowthPlan | None = None,
-                   contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                   contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         from mujoco import batch as mjbatch
 
         c = self.compiled(body)
@@ -287,6 +302,7 @@ class MujocoSimulator(Simulator):
                 ok[err.ids] = False
         sub = self.episode.substeps
         touch = b.bind("sensordata") if contacts is not None else None
+        roots = [self._start_roots(c, growth, p)] if wants_root_path(self.episode) else None
         for step in range(k):
             ctrl[:, :a] = targets[:, step]
             if growth is not None:
@@ -300,28 +316,36 @@ class MujocoSimulator(Simulator):
                 if touch is not None:
                     contacts[:, step * sub + i] = touch[:, : len(body.links)] > 0
             np.maximum(top, qpos[:, root_z], out=top)
+            if roots is not None:
+                roots.append(qpos[:, c.root_qpos : c.root_qpos + 7].copy())
         ok &= b.warning[:, :, 1].sum(axis=1) == 0
         ok &= top < self.config.max_height
-        return qpos.copy(), ok
+        return qpos.copy(), ok, (None if roots is None else np.stack(roots, axis=1))
 
     def _run_python(self, body: Body, targets: np.ndarray, growth: GrowthPlan | None = None,
-                    contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                    contacts: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         c, datas = self._datas(body, 1)
         d = datas[0]
         p, k, a = targets.shape
         out = np.empty((p, c.model.nq))
         ok = np.ones(p, dtype=bool)
+        roots = np.empty((p, k + 1, 7)) if wants_root_path(self.episode) else None
         for i in range(p):
             one = None if growth is None else growth.part(i, i + 1)
+            poses = None if roots is None else []
             out[i], ok[i] = self._episode(c, d, lambda step, obs, i=i: targets[i, step], growth=one,
-                                          contacts=None if contacts is None else contacts[i])
-        return out, ok
+                                          contacts=None if contacts is None else contacts[i], roots=poses)
+            if roots is not None:
+                roots[i] = padded_path(poses, k)
+        return out, ok, roots
 
     def _episode(self, c: Compiled, d: mujoco.MjData, policy: Policy, record=None,
-                 growth: GrowthPlan | None = None, contacts: np.ndarray | None = None) -> tuple[np.ndarray, bool]:
+                 growth: GrowthPlan | None = None, contacts: np.ndarray | None = None,
+                 roots: list | None = None) -> tuple[np.ndarray, bool]:
         """One episode in Python; ``record(d)`` is called at the start and after each step;
         ``growth`` is a one-episode plan; ``contacts`` [physics_steps, links], if given, gets
-        the touch sensors after every physics step."""
+        the touch sensors after every physics step; ``roots`` (a list) gets the root's pose at
+        the start and after each step."""
         m = c.model
         if growth is not None:
             self._check_growth(c, growth, 1)
@@ -332,6 +356,9 @@ class MujocoSimulator(Simulator):
         root_z = c.root_qpos + 2
         if record is not None:
             record(d)
+        r = c.root_qpos
+        if roots is not None:
+            roots.append(d.qpos[r : r + 7].copy())
         if self.episode.preroll_steps:
             d.ctrl[:] = self._preroll_ctrl(c, growth, 1)[0]
             mujoco.mj_step(m, d, nstep=self.episode.preroll_steps)
@@ -349,6 +376,8 @@ class MujocoSimulator(Simulator):
             top = max(top, d.qpos[root_z])
             if record is not None:
                 record(d)
+            if roots is not None:
+                roots.append(d.qpos[r : r + 7].copy())
         ok = sum(w.number for w in d.warning) == 0 and top < self.config.max_height
         return d.qpos.copy(), bool(ok)
 
@@ -388,8 +417,11 @@ class MujocoSimulator(Simulator):
             return out
 
         contacts = self.no_contacts(1, len(body.links)) if self.contacts else None
-        qpos_end, ok = self._episode(c, datas[0], safe, growth=growth, contacts=None if contacts is None else contacts[0])
-        return self._result(body, qpos_end[None], np.array([ok]), growth, contacts)
+        poses = [] if wants_root_path(self.episode) else None
+        qpos_end, ok = self._episode(c, datas[0], safe, growth=growth,
+                                     contacts=None if contacts is None else contacts[0], roots=poses)
+        roots = None if poses is None else padded_path(poses, self.episode.control_steps)[None]
+        return self._result(body, qpos_end[None], np.array([ok]), growth, roots, contacts)
 
     def probe_joint(self, body: Body, joint_name: str, targets: np.ndarray) -> JointProbe:
         """One episode recording ``joint_name``'s position and servo force every physics step

@@ -10,7 +10,8 @@ structure (growth changes only start states, limits and caps, given to it by
 :func:`~.model.pose`) and every episode starts from ``restoreState``, far cheaper than a
 reload.
 
-pybullet is imported inside the class, so importing this module stays cheap.
+pybullet is imported inside the class, so importing this module stays cheap, and without
+the build banner its C module prints (:mod:`.quiet`).
 """
 from __future__ import annotations
 
@@ -20,10 +21,12 @@ import numpy as np
 
 from morphdev.body import Body
 from morphdev.episode import EpisodeConfig
-from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
+from morphdev.simulator import (BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory, padded_path,
+                                wants_root_path)
 
 from .config import PybulletConfig
 from .model import SETTABLE, Model, load, pose
+from .quiet import pybullet_module
 from .urdf import body_to_urdf
 
 def _rotate(q: tuple, v: np.ndarray) -> np.ndarray:
@@ -50,6 +53,8 @@ class PybulletSimulator(Simulator):
     deterministic = "bitwise"  # same controls, same bits (restoreState restores everything)
     #: Contacts from ``getContactPoints`` with the ground after every physics step (read only).
     reports_contacts = True
+    #: The root link's frame after every control step (from the base's pose): episode.fall.
+    reports_root_path = True
     #: Growth joints follow a plan within the episode: their motors' targets every control step.
     lifetime_growth = True
     #: What :meth:`export` writes (format -> file suffix): ``python -m morphdev.export``.
@@ -57,7 +62,7 @@ class PybulletSimulator(Simulator):
 
     def __init__(self, config: PybulletConfig | None = None, episode: EpisodeConfig | None = None):
         super().__init__(config or PybulletConfig(), episode or EpisodeConfig())
-        import pybullet
+        pybullet = pybullet_module()  # without its build banner (.quiet)
 
         self._p = pybullet
         self._cid = pybullet.connect(pybullet.DIRECT)
@@ -202,6 +207,13 @@ class PybulletSimulator(Simulator):
         offset = np.asarray(body.front, dtype=float) - np.asarray(body.root.center, dtype=float)
         return pos + _rotate(quat, offset)
 
+    def _root_frame(self, m: Model, body: Body) -> list[float]:
+        """The root link's frame: position and (w, x, y, z) orientation (the base pose pybullet
+        reports is at the root box's centre)."""
+        pos, quat = self._root_pose(m, body)
+        origin = pos + _rotate(quat, -np.asarray(body.root.center, dtype=float))
+        return [*origin.tolist(), quat[3], quat[0], quat[1], quat[2]]
+
     def _blown_up(self, m: Model, body: Body) -> bool:
         pos, _ = self._root_pose(m, body)
         vel, _ = self._p.getBaseVelocity(m.uid, physicsClientId=self._cid)
@@ -228,16 +240,20 @@ class PybulletSimulator(Simulator):
         return record
 
     def _episode(self, body: Body, targets: np.ndarray, on_step=None, on_control=None,
-                 growth: GrowthPlan | None = None, contacts: np.ndarray | None = None) -> tuple:
+                 growth: GrowthPlan | None = None, contacts: np.ndarray | None = None,
+                 roots: list | None = None) -> tuple:
         """Run one episode (``growth``: a one-episode plan); returns (front_start, front_end, unstable).
         ``contacts`` [physics_steps, links], if given, gets each link's ground contact after
-        every physics step (all false if the episode blows up)."""
+        every physics step (all false if the episode blows up); ``roots`` (a list) gets the
+        root's frame at the start and after each control step."""
         m = self._start(body, growth)
         if contacts is not None:
             on_step = self._contacts_recorder(m, contacts)
         step = self._p.stepSimulation
         cid = self._cid
         start = self._front(m, body)
+        if roots is not None:
+            roots.append(self._root_frame(m, body))
         unstable = False
         setpoints = None if growth is None else np.asarray(growth.setpoints[0], dtype=float).tolist()
         if self.episode.preroll_steps:  # zero targets, the growth joints held at their start
@@ -263,6 +279,8 @@ class PybulletSimulator(Simulator):
             if self._blown_up(m, body):
                 unstable = True
                 break
+            if roots is not None:
+                roots.append(self._root_frame(m, body))
             if on_control is not None:
                 on_control(m)
         end = self._front(m, body)
@@ -286,11 +304,16 @@ class PybulletSimulator(Simulator):
         start, end = np.zeros((P, 3)), np.zeros((P, 3))
         unstable = np.zeros(P, dtype=bool)
         contacts = self.no_contacts(P, len(body.links)) if self.contacts else None
+        K = self.episode.control_steps
+        roots = np.empty((P, K + 1, 7)) if wants_root_path(self.episode) else None
         for i in range(P):
             one = None if growth is None else growth.part(i, i + 1)
-            start[i], end[i], unstable[i] = self._episode(body, targets[i], growth=one,
+            poses = None if roots is None else []
+            start[i], end[i], unstable[i] = self._episode(body, targets[i], growth=one, roots=poses,
                                                           contacts=None if contacts is None else contacts[i])
-        return BatchResult(front_start=start, front_end=end, unstable=unstable, contacts=contacts)
+            if roots is not None:
+                roots[i] = padded_path(poses, K)
+        return BatchResult(front_start=start, front_end=end, unstable=unstable, contacts=contacts, root_path=roots)
 
     def simulate_policy(self, body: Body, policy: Policy, growth: GrowthPlan | None = None) -> BatchResult:
         """One closed-loop episode; the observation is the controlled joints' positions
@@ -305,8 +328,12 @@ class PybulletSimulator(Simulator):
             return np.asarray(policy(k, obs), dtype=float)
 
         contacts = self.no_contacts(1, len(body.links)) if self.contacts else None
-        s, e, u = self._episode(body, targets, growth=growth, contacts=None if contacts is None else contacts[0])
-        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), contacts=contacts)
+        poses = [] if wants_root_path(self.episode) else None
+        s, e, u = self._episode(body, targets, growth=growth, roots=poses,
+                                contacts=None if contacts is None else contacts[0])
+        roots = None if poses is None else padded_path(poses, self.episode.control_steps)[None]
+        return BatchResult(front_start=s[None], front_end=e[None], unstable=np.array([u]), contacts=contacts,
+                           root_path=roots)
 
     def _link_poses(self, m: Model) -> tuple[np.ndarray, np.ndarray]:
         """Box-centre positions [L, 3] and quaternions (w, x, y, z) [L, 4] of every link."""
