@@ -12,6 +12,8 @@ defaults:
 generations: 300
 seed: 0
 progress: true
+# Every individual of every generation in individuals.parquet (docs/analysis.md).
+individuals: true
 
 # A rerun recording in the run directory (record=false turns it off). The best individual
 # of every `every`-th generation (and of the last) is re-simulated with poses captured.

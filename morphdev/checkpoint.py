@@ -24,7 +24,7 @@ from .rundir import encode_json, read_json, write_text
 FORMAT = 1
 FILE = "checkpoint.json"
 # Keys that do not change results: a resumed run may differ in them.
-IGNORED_KEYS = ("progress", "resume", "generations", "record")
+IGNORED_KEYS = ("progress", "resume", "generations", "record", "individuals")
 
 
 def fingerprint(config: dict) -> str:

@@ -188,6 +188,8 @@ class RunConfig:
     seed: int = bounded(0, ge=0, help="seed of every random generator of the run")
     episode: EpisodeConfig = field(default_factory=EpisodeConfig)
     progress: bool = bounded(True, help="show the progress: a bar on a terminal, else one line per generation")
+    individuals: bool = bounded(True, help="write individuals.parquet: every individual of every generation "
+                                           "(ids, parents, species, fitness, genome)")
 
     def check(self, prefix: str) -> None:
         ep = self.episode

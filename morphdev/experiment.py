@@ -35,6 +35,7 @@ from .learner import OPEN_LOOP_INPUTS, input_size
 from .plugins import GROUP_KINDS, get_plugin_manager, get_registry
 from . import checkpoint
 from .exits import EXIT_WRITE_FAILED, Stopped, exit_code, ignore_stops, restore_handlers, stop_reason
+from .individuals import available as individuals_available
 from .outputs import core_outputs, summary_of
 from .progress import Progress, done_text
 from .run import Run
@@ -74,8 +75,11 @@ def _section(cfg: DictConfig, key: str) -> dict:
 def plan(cfg: DictConfig) -> Plan:
     """Validate a composed config against every schema; raise ConfigError (one line)."""
     registry = get_registry()
-    top = {k: cfg[k] for k in ("generations", "seed", "episode", "progress") if k in cfg}
+    top = {k: cfg[k] for k in ("generations", "seed", "episode", "progress", "individuals") if k in cfg}
     run = validate_section(RunConfig, top, "")
+    if run.individuals and not individuals_available():
+        raise ConfigError("individuals=true: writing individuals.parquet needs pyarrow; "
+                          "pip install 'morphdev[individuals]', or individuals=false")
     names, configs = {}, {}
     record = cfg.get("record")
     if record not in (None, False):
@@ -183,7 +187,7 @@ def _run(p: Plan, out: RunDir, fp: str, saved: dict | None, options: dict, repor
         note = note if p.names["development"] == "schedule" else ""  # the schedule narrows a lifetime
         if note:
             report.note(note)
-        for plugin in (*core_outputs(), report):
+        for plugin in (*core_outputs(p.run.individuals), report):
             run.register(plugin)
         hook.morphdev_run_start(run=run)
         if saved is not None:  # last: nothing a plugin does while it starts moves the generators

@@ -13,6 +13,7 @@ output). :func:`input_size` is the one place that says how many inputs that is.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
@@ -65,6 +66,44 @@ class Candidates(ABC):
         raise NotImplementedError(f"{type(self).__name__} is open loop only")
 
 
+@dataclass
+class Genes:
+    """One kind of gene of every individual of a generation, as rows.
+
+    ``rows[i]`` lists individual i's genes, each gene a tuple of the values named by
+    ``fields`` (numbers, strings or booleans): individuals.parquet stores them as a list of
+    structs per individual (``nodes``, ``links`` ...)."""
+
+    fields: tuple[str, ...]
+    rows: list[list[tuple]]
+
+
+@dataclass
+class Individuals:
+    """The generation just told, one entry per candidate in the order of the last ``ask``.
+
+    ``ids``: each individual's id (the library's genome key; unique within the run, and the
+    same id in a later generation is the same individual, e.g. an elite carried over).
+    ``parents``: each individual's parents' ids (one or two; empty for one made from nothing,
+    as generation 0's; None where unknown). ``species``: each individual's species id (None:
+    the learner has no species). ``genome``: the genomes as plain data, column name -> a
+    :class:`Genes` or one list of numbers per individual (``params``, ``development_genes``).
+    """
+
+    ids: list[int]
+    parents: list[list[int] | None]
+    species: list[int] | None = None
+    genome: dict[str, Any] = field(default_factory=dict)
+
+
+#: How a learner knows its individuals' parents (:attr:`Learner.parents`).
+PARENTS = {
+    "recorded": "recorded by the learning library as it makes each offspring",
+    "derived": "derived from the genes each offspring shares with the generation before (the library records none)",
+    "none": "none: each generation is sampled from a search distribution, not bred from parents",
+}
+
+
 class Learner(ABC):
     """A search over controllers, driven by the generation loop with ask/tell.
 
@@ -83,6 +122,8 @@ class Learner(ABC):
 
     #: Extra per-generation columns of history.csv, in order, after the core's own.
     history_columns: tuple[str, ...] = ()
+    #: How :meth:`individuals` knows the parents: a key of :data:`PARENTS`.
+    parents: str = "none"
 
     def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int):
         self.config = config
@@ -118,6 +159,17 @@ class Learner(ABC):
         stored with the row (in the checkpoint too), so they need not be part of ``state``.
         """
         return {}
+
+    def individuals(self) -> Individuals | None:
+        """Every individual of the generation just told (called after each ``tell``, like
+        :meth:`history_values`), for individuals.parquet; None (the default): the file then
+        holds each individual's position, fitness and unstable flag alone.
+
+        Must not change the learner nor draw from any random generator (a run is the same
+        with individuals.parquet on or off), and the data must be the learner's no longer:
+        the next generation may run while it is written.
+        """
+        return None
 
     def state(self) -> dict:
         """Everything needed to resume, as JSON-compatible data."""

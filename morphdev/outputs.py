@@ -1,7 +1,8 @@
 """The files a run writes, each a plugin the core registers for the run (:class:`morphdev.run.Run`),
 and summary.json's content.
 
-Order matters for resume: best.json and the history row are written before the checkpoint,
+Order matters for resume: best.json, the history row and the generation's other files
+(individuals.parquet's part, :mod:`morphdev.individuals`) are written before the checkpoint,
 which is the commit point (a resumed run repeats the generation after the checkpoint and
 rewrites both identically). Hence best.json ``tryfirst``, the checkpoint ``trylast``, and
 history.csv as a wrapper around both, so that the row is cut off again if a write after it
@@ -85,18 +86,23 @@ class Checkpoint:
 
 
 class _Batch:
-    """One generation's writes for the run's writer: best.json (if it improved), then the
-    checkpoint; if either fails, the generation's history row (at ``size``) is cut off again."""
+    """One generation's writes for the run's writer: best.json (if it improved), then
+    ``writes`` (other files of the generation, e.g. its individuals, each a function that an
+    output's save hook added), then the checkpoint; if any fails, the generation's history
+    row (at ``size``) is cut off again."""
 
     def __init__(self, files, size: int):
         self.files, self.size = files, size
         self.best: str | None = None
+        self.writes: list = []
         self.checkpoint: str | None = None
 
     def __call__(self) -> None:
         try:
             if self.best is not None:
                 self.files.write_best_text(self.best)
+            for write in self.writes:
+                write()
             checkpoint.write(self.files.path, self.checkpoint)
         except WriteFailed:
             with contextlib.suppress(OSError):
@@ -154,9 +160,16 @@ def named_versions(text: str, default_name: str) -> dict:
     return out
 
 
-def core_outputs() -> list:
-    """The core's output plugins, registered for every run."""
-    return [History(), Best(), Checkpoint(), Summary()]
+def core_outputs(individuals: bool = False) -> list:
+    """The core's output plugins, registered for every run; with ``individuals``
+    individuals.parquet too (:mod:`morphdev.individuals`; registered last, so that a finished
+    run's file is merged before summary.json says the run is done)."""
+    outputs = [History(), Best(), Checkpoint(), Summary()]
+    if individuals:
+        from .individuals import IndividualsFile
+
+        outputs.append(IndividualsFile())
+    return outputs
 
 
 def learner_state(learner) -> dict | None:
