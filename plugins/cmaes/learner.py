@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from morphdev.learner import Candidates, Learner
+from morphdev.learner import Candidates, Individuals, Learner
 
 STATE_FORMAT = "morphdev.cmaes/1"
 # pycma minimizes -fitness; a non-finite fitness (never produced by the core) ranks last.
@@ -92,6 +92,8 @@ class CmaesLearner(Learner):
     history_columns = ("sigma",)
     #: This learner evolves development genes (:class:`morphdev.learner.Learner`).
     development_genes = True
+    #: CMA-ES samples each generation from its search distribution: no individual has parents.
+    parents = "none"
 
     def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int, development_genes: int = 0):
         super().__init__(config, n_inputs, n_outputs, seed)
@@ -107,6 +109,7 @@ class CmaesLearner(Learner):
         self._best_fitness: float | None = None
         self._best_params: np.ndarray | None = None
         self._sigma: float | None = None
+        self._told: np.ndarray | None = None  # the search vectors of the generation just told
 
     def _new_strategy(self):
         cma, _ = _libraries()
@@ -169,6 +172,7 @@ class CmaesLearner(Learner):
         if np.isfinite(fit[i]) and (self._best_fitness is None or fit[i] > self._best_fitness):
             self._best_fitness = float(fit[i])
             self._best_params = self._asked[i].copy()
+        self._told = self._asked.copy()
         self._asked = None
         self.generation += 1
 
@@ -177,6 +181,22 @@ class CmaesLearner(Learner):
         if self._sigma is None:
             raise RuntimeError("history_values() before the first tell()")
         return {"sigma": self._sigma}
+
+    def individuals(self) -> Individuals:
+        """The generation just told, in ``ask`` order: ids numbering every candidate of the
+        run (generation x population + position), no parents (CMA-ES samples from its
+        distribution), no species, each candidate's policy ``params`` and, when the run
+        evolves some, its ``development_genes`` in [0, 1]."""
+        if self._told is None:
+            raise RuntimeError("individuals() before the first tell()")
+        params, genes = self._split(self._told)
+        n = params.shape[0]
+        first = (self.generation - 1) * n
+        genome = {"params": params.tolist()}
+        if genes is not None:
+            genome["development_genes"] = genes.tolist()
+        return Individuals(ids=list(range(first, first + n)), parents=[[] for _ in range(n)], species=None,
+                           genome=genome)
 
     def best(self) -> dict:
         x = self._best_params if self._best_params is not None else np.asarray(self.es.mean, dtype=float)

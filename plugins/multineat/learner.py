@@ -29,11 +29,12 @@ from typing import Any
 import numpy as np
 
 from morphdev.config import ConfigError
-from morphdev.learner import Candidates, Learner
+from morphdev.learner import Candidates, Genes, Individuals, Learner
 
 from .authors import AUTHORS_PARAMETERS
 from .config import PARAMETERS
 from .network import CompiledNetwork, genome_data
+from .parents import derive, genes as gene_values
 
 STATE_FORMAT = "morphdev.multineat/1"
 #: The MultiNEAT genome trait of development gene i.
@@ -135,6 +136,8 @@ class MultineatLearner(Learner):
     history_columns = ("species", "compat_threshold", "species_removed")
     #: This learner evolves development genes (:class:`morphdev.learner.Learner`).
     development_genes = True
+    #: MultiNEAT records no parents: they are derived from shared genes (:mod:`.parents`).
+    parents = "derived"
 
     def __init__(self, config: Any, n_inputs: int, n_outputs: int, seed: int, development_genes: int = 0):
         super().__init__(config, n_inputs, n_outputs, seed)
@@ -148,8 +151,13 @@ class MultineatLearner(Learner):
         self.generation = 0
         self.told: list[list[float]] = []
         self._asked: list[Any] | None = None
+        self._asked_data: list[dict] | None = None  # the asked genomes as plain data
         self._best: dict | None = None
         self._columns: dict | None = None
+        # individuals(): the generation just told (ids, species, genomes, development genes)
+        # and the one before it, whose genomes are its possible parents
+        self._told: dict | None = None
+        self._pool: dict | None = None
 
     def _parameters(self):
         """MultiNEAT.Parameters: the authors' table, then the named keys, then ``params``."""
@@ -197,7 +205,8 @@ class MultineatLearner(Learner):
         native = [self.neat.Genome(g) for g in self._asked] if self.config.network == "multineat" else None
         genes = (np.array([self._genes(g) for g in self._asked], dtype=float).reshape(-1, self.n_genes)
                  if self.n_genes else None)
-        return GenomeCandidates([genome_data(g) for g in self._asked], int(self.config.activations), native,
+        self._asked_data = [genome_data(g) for g in self._asked]
+        return GenomeCandidates(self._asked_data, int(self.config.activations), native,
                                 open_loop=not self.config.closed_loop, genes=genes)
 
     def tell(self, fitness: np.ndarray) -> None:
@@ -208,8 +217,10 @@ class MultineatLearner(Learner):
             raise ValueError(f"{len(fit)} fitness values for {len(self._asked)} genomes")
         self._tell(fit)
 
-    def _tell(self, fit: list[float]) -> None:
+    def _tell(self, fit: list[float], record: bool = True) -> None:
         genomes = self._asked if self._asked is not None else self._genomes()
+        if record:  # what individuals() reports; read before Epoch frees the genomes
+            self._record(genomes)
         offset = float(self.config.fitness_offset)
         best = int(np.argmax(np.where(np.isfinite(fit), fit, -np.inf)))
         if np.isfinite(fit[best]) and (self._best is None or fit[best] > self._best["fitness"]):
@@ -220,7 +231,7 @@ class MultineatLearner(Learner):
         for g, f in zip(genomes, fit):
             g.SetFitness(f + offset)
             g.SetEvaluated()
-        self._asked = None  # Epoch replaces the genomes: the references are stale after it
+        self._asked = self._asked_data = None  # Epoch replaces the genomes: the references are stale after it
         # Species and threshold of the population just told; Epoch moves the threshold for the next.
         before = {s.ID() for s in self.population.Species}
         threshold = float(self.population.Parameters.CompatTreshold)
@@ -230,6 +241,51 @@ class MultineatLearner(Learner):
                          "species_removed": len(before - after)}
         self.told.append(fit)
         self.generation += 1
+
+    def _record(self, genomes: list[Any]) -> None:
+        """Keep the generation being told for :meth:`individuals` (plain data only), and the
+        one before it as its possible parents."""
+        data = self._asked_data if self._asked_data is not None else [genome_data(g) for g in genomes]
+        # a genome's species: the population's species in order, each's members in order (_genomes)
+        species = [s.ID() for s in self.population.Species for _ in range(s.NumIndividuals())]
+        self._pool, self._told = self._told, {
+            "ids": [d["id"] for d in data], "species": species, "data": data,
+            "development": [self._genes(g) for g in genomes] if self.n_genes else None, "genes": None,
+            "born": {}}  # id -> parents, once individuals() has derived them
+
+    def individuals(self) -> Individuals:
+        """The generation just told, in ``ask`` order: genome ids, parents (MultiNEAT records
+        none: derived from the genes each shares with the generation before, :mod:`.parents`;
+        none for generation 0), species, and each genome's genes (``nodes``: MultiNEAT's
+        neuron genes; ``links``: its link genes), with ``development_genes`` when the run
+        evolves some."""
+        told, pool = self._told, self._pool
+        if told is None:
+            raise RuntimeError("individuals() before the first tell()")
+        ids = told["ids"]
+        if self.generation == 1:
+            parents = [[] for _ in ids]  # the first population is made, not bred
+        elif pool is None:
+            parents = [None for _ in ids]  # the generation before is unknown
+        else:
+            # A genome of the generation before that is carried over (a species' champion
+            # keeps its id) is the same individual, with the parents it was born of.
+            known = set(pool["ids"])
+            born = [i for i, k in enumerate(ids) if k not in known]
+            if pool["genes"] is None:
+                pool["genes"] = [gene_values(d) for d in pool["data"]]
+            derived = dict(zip(born, derive([gene_values(told["data"][i]) for i in born], pool["genes"], pool["ids"])))
+            parents = [derived[i] if i in derived else pool["born"].get(k) for i, k in enumerate(ids)]
+        told["born"] = dict(zip(ids, parents))
+        node_fields = ("id", "type", "activation", "a", "b", "bias", "time_constant")
+        link_fields = ("from", "to", "innovation", "weight", "recurrent")
+        data = told["data"]
+        genome = {"nodes": Genes(node_fields, [[tuple(n[f] for f in node_fields) for n in d["neurons"]] for d in data]),
+                  "links": Genes(("source", "target", "innovation", "weight", "recurrent"),
+                                 [[tuple(link[f] for f in link_fields) for link in d["links"]] for d in data])}
+        if told["development"] is not None:
+            genome["development_genes"] = told["development"]
+        return Individuals(ids=list(told["ids"]), parents=parents, species=list(told["species"]), genome=genome)
 
     def history_values(self) -> dict:
         """The generation just told: its number of species, the compatibility threshold its
@@ -292,6 +348,9 @@ class MultineatLearner(Learner):
             "told": [list(f) for f in self.told],
             "digest": self.digest(),
         }
+        if self._told is not None and self._told["born"]:
+            # the parents of the generation just told, for those carried into the next one
+            state["born"] = [[k, p] for k, p in self._told["born"].items()]
         if self.n_genes:  # the genes themselves come back with the replay (genome traits)
             state["development_genes"] = self.n_genes
         return state
@@ -306,8 +365,13 @@ class MultineatLearner(Learner):
                              f"this learner has {self.n_genes}")
         self.population = self._new_population()
         self.generation, self.told, self._asked, self._best, self._columns = 0, [], None, None, None
-        for fit in state["told"]:
-            self._tell([float(f) for f in fit])
+        self._asked_data = self._told = self._pool = None
+        last = len(state["told"]) - 1
+        for i, fit in enumerate(state["told"]):
+            # only the last generation told is the next one's pool of parents (individuals())
+            self._tell([float(f) for f in fit], record=i == last)
+        if self._told is not None:
+            self._told["born"] = {k: p for k, p in state.get("born", [])}
         if self.digest() != state["digest"]:
             raise ValueError(
                 f"MultiNEAT replay of {len(state['told'])} generations did not reproduce the saved population "

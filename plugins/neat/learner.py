@@ -22,7 +22,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from morphdev.learner import Learner
+from morphdev.learner import Genes, Individuals, Learner
 
 from .config import NeatConfig, neat_ini
 from .network import CompiledNet, NeatCandidates, compile_genome, compile_links, usigmoid_activation
@@ -98,6 +98,8 @@ class NeatLearner(Learner):
     history_columns = ("species", "compat_threshold", "species_removed")
     #: This learner evolves development genes (:class:`morphdev.learner.Learner`).
     development_genes = True
+    #: neat-python records each offspring's parents (``DefaultReproduction.ancestors``).
+    parents = "recorded"
 
     def __init__(self, config: NeatConfig, n_inputs: int, n_outputs: int, seed: int, development_genes: int = 0):
         super().__init__(config, n_inputs, n_outputs, seed)
@@ -115,11 +117,15 @@ class NeatLearner(Learner):
         self._asked: list[int] | None = None
         self._columns: dict | None = None
         self._nets: dict[int, CompiledNet] = {}  # genome key -> its compiled net (current population)
+        # genome key -> its parents' keys, for the current population (an elite keeps its own)
+        self._parents: dict[int, tuple] = {}
+        self._told: tuple | None = None  # the generation just told: (keys, genomes, species, parents)
         # The same state as ``random.seed(seed)`` (what ``neat.Population(seed=...)`` does).
         self._random_state = random.Random(seed).getstate()
         with self._neat_random():
             self.population = self._create_population()
             self.species.speciate(nc, self.population, self.generation)
+        self._record_parents()
 
     # ------------------------------------------------------------------ the loop
     def ask(self) -> NeatCandidates:
@@ -149,6 +155,10 @@ class NeatLearner(Learner):
             self.population[k].fitness = float(f)
         self._asked = None
         nc = self.neat_config
+        # What individuals() reports of the population just told; its genomes are never
+        # changed by reproduction (children are new genomes, elites are carried as they are).
+        self._told = (keys, [self.population[k] for k in keys], dict(self.species.genome_to_species),
+                      self._parents)
         # Species and threshold of the population just told; speciation below makes the next ones.
         before = set(self.species.species)
         threshold = float(nc.species_set_config.compatibility_threshold)
@@ -163,20 +173,49 @@ class NeatLearner(Learner):
             n_species = len(self.species.species)
             self._kill_worst_species(best)
             self.population = self.reproduction.reproduce(nc, self.species, nc.pop_size, self.generation)
-            # neat-python logs every genome's parents and never reads the log: over a long run
-            # it is the learner's only state that grows without bound, so it is emptied here.
-            self.reproduction.ancestors.clear()
             if not self.species.species:
                 self.reporters.complete_extinction()
                 if not nc.reset_on_extinction:
                     raise RuntimeError("neat: every species went extinct (learner.reset_on_extinction=false)")
                 self.population = self._create_population()
+            self._record_parents()
             self._adapt_compatibility(n_species)
             self.species.speciate(nc, self.population, self.generation)
             self.reporters.end_generation(nc, self.population, self.species)
         self._columns = {"species": len(before), "compat_threshold": threshold,
                          "species_removed": len(before - set(self.species.species))}
         self.generation += 1
+
+    def _record_parents(self) -> None:
+        """Each genome of the new population's parents, from neat-python's log of the
+        offspring it just made (``ancestors``: two keys, the same key twice for a clone of one
+        parent, none for a new genome); an elite, which is not in the log, keeps its own.
+
+        neat-python never reads the log itself and it grows without bound over a run, so it
+        is emptied here: it holds exactly this generation's offspring."""
+        log = self.reproduction.ancestors
+        old = self._parents
+        self._parents = {k: tuple(dict.fromkeys(log[k])) if k in log else old.get(k) for k in self.population}
+        log.clear()
+
+    def individuals(self) -> Individuals:
+        """The population just told, in ``ask`` order: genome keys, their parents (recorded by
+        neat-python), species, and each genome's node and connection genes (``nodes``:
+        key and :func:`~.state.gene_fields`; ``links``: source, target, innovation, then
+        weight and enabled), with ``development_genes`` when the run evolves some."""
+        if self._told is None:
+            raise RuntimeError("individuals() before the first tell()")
+        keys, genomes, species, parents = self._told
+        gc = self.neat_config.genome_config
+        node_fields = ("key", *gene_fields(gc.node_gene_type))
+        link_fields = ("source", "target", "innovation", *gene_fields(gc.connection_gene_type))
+        rows = [genome_to_rows(g) for g in genomes]
+        genome = {"nodes": Genes(node_fields, [[tuple(n) for n in r["nodes"]] for r in rows]),
+                  "links": Genes(link_fields, [[tuple(c) for c in r["connections"]] for r in rows])}
+        if self.n_genes:
+            genome["development_genes"] = [list(g.development) for g in genomes]
+        return Individuals(ids=list(keys), parents=[None if parents.get(k) is None else list(parents[k]) for k in keys],
+                           species=[species.get(k) for k in keys], genome=genome)
 
     def history_values(self) -> dict:
         """The generation just told: its number of species, the compatibility threshold its
@@ -311,6 +350,8 @@ class NeatLearner(Learner):
             "best": self._best,
             "asked": self._asked,
             "random": random_state_to_data(self._random_state),
+            # individuals.parquet's parents of the population (a state written before had none)
+            "parents": [[k, None if p is None else list(p)] for k, p in self._parents.items()],
         }
         if self.n_genes:  # each genome's own are with it (genome_to_rows: "development")
             state["development_genes"] = self.n_genes
@@ -349,6 +390,8 @@ class NeatLearner(Learner):
         tracker.generation_innovations = {(i, o, t): n for i, o, t, n in state["innovation"]["generation_innovations"]}
         gc.innovation_tracker = tracker
         self.reproduction.ancestors = {}
+        self._parents = {k: None if p is None else tuple(p) for k, p in state.get("parents", [])}
+        self._told = None
         self.neat_config.species_set_config.compatibility_threshold = float(state["compatibility_threshold"])
         self._best = state["best"]
         self._asked = state["asked"]

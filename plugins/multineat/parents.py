@@ -1,0 +1,80 @@
+"""Parents derived from shared genes, for MultiNEAT, which records none.
+
+MultiNEAT 0.12 gives every offspring a new genome id and keeps no note of the genomes it
+came from (``Species::Reproduce``: a copy of the species' champion or of an elite, a mutated
+copy of one parent, or a crossover of two, possibly mutated). What an offspring keeps of its
+parents is their genes, value for value: a copy keeps every gene, a mutation changes few
+(one kind of mutation per offspring), and crossover takes each matching gene whole from one
+parent or the other. So each offspring's parents are derived from the generation it was bred
+from (the generation before it, every genome of which may be a parent):
+
+- its *mother* is the genome that holds the most of the offspring's genes exactly (same
+  gene key, same values); on a tie, the one whose shared genes' values differ least from the
+  offspring's, then the first in the population's order;
+- its *father* is the genome, other than the mother, that holds the most of the offspring's
+  genes the mother lacks, if it holds at least one: a crossover's genes from the other parent.
+
+A gene is a link (key: its innovation; values: its weight) or a hidden or output neuron (key:
+its id; values: activation, a, b, bias, time constant); input and bias neurons are the same
+in every genome and tell nothing. What this cannot tell apart is stated as such: two
+identical genomes in the parents' generation (a champion and its copy) are the same mother
+to it, and a gene made afresh by a mutation can match no parent. The genes an offspring has
+from no genome of the generation before are those of its mutation.
+"""
+from __future__ import annotations
+
+from collections import Counter
+
+INPUT_TYPES = ("input", "bias")
+
+
+def genes(data: dict) -> dict:
+    """A genome's genes (:func:`~.network.genome_data`) as ``{key: values}``, keys told apart
+    by kind (``("link", innovation)``, ``("neuron", id)``)."""
+    out = {("link", link["innovation"]): (link["weight"],) for link in data["links"]}
+    for n in data["neurons"]:
+        if n["type"] not in INPUT_TYPES:
+            out[("neuron", n["id"])] = (n["activation"], n["a"], n["b"], n["bias"], n["time_constant"])
+    return out
+
+
+def derive(children: list[dict], pool: list[dict], pool_ids: list[int]) -> list[list[int]]:
+    """Each of ``children``'s parents' ids (one or two) among ``pool`` (genomes as
+    :func:`genes` gives them, ids ``pool_ids``); an empty list for a child that shares no
+    gene with any genome of the pool."""
+    holders: dict = {}  # (key, values) -> the pool's genomes holding exactly that gene
+    for j, g in enumerate(pool):
+        for item in g.items():
+            holders.setdefault(item, []).append(j)
+    out = []
+    for child in children:
+        items = list(child.items())
+        counts = Counter(j for item in items for j in holders.get(item, ()))
+        if not counts:
+            out.append([])
+            continue
+        top = max(counts.values())
+        tied = sorted(j for j, c in counts.items() if c == top)
+        mother = tied[0] if len(tied) == 1 else min(tied, key=lambda j: (_difference(child, pool[j]), j))
+        rest = [item for item in items if pool[mother].get(item[0]) != item[1]]
+        others = Counter(j for item in rest for j in holders.get(item, ()) if j != mother)
+        if others:
+            best = max(others.values())
+            father = min(j for j, c in others.items() if c == best)
+            out.append([pool_ids[mother], pool_ids[father]])
+        else:
+            out.append([pool_ids[mother]])
+    return out
+
+
+def _difference(child: dict, other: dict) -> tuple[int, float]:
+    """How far ``other`` is from ``child`` over the child's genes: the genes it lacks, then the
+    summed absolute difference of the numbers of those it has."""
+    missing, total = 0, 0.0
+    for key, values in child.items():
+        theirs = other.get(key)
+        if theirs is None:
+            missing += 1
+            continue
+        total += sum(abs(a - b) for a, b in zip(values, theirs) if not isinstance(a, str))
+    return missing, total
