@@ -6,8 +6,10 @@ import signal
 import subprocess
 import sys
 
+import pyarrow.compute as pc
 import pytest
 
+from morphdev.individuals import committed_generation, read_table
 from tests.conftest import run_cli
 
 # Long enough that a run signalled after an early generation is still running when the signal
@@ -72,10 +74,21 @@ def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner, development
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert not (crashed / "summary.json").exists()
+    # Killed: exactly the committed generations' individuals, as the straight run has them.
+    whole = read_table(straight)
+    last = committed_generation(crashed)
+    assert last is not None and last >= k - 1
+    killed = read_table(crashed)
+    assert sorted(set(killed["generation"].to_pylist())) == list(range(last + 1))
+    assert killed.equals(whole.filter(pc.less_equal(whole["generation"], last)))
     out = run_cli(*args, f"hydra.run.dir={crashed}", cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     assert "resuming" in out.stdout
     assert history(crashed) == history(straight)
+    # Resumed: one merged individuals.parquet with every generation's rows, as the straight run's.
+    assert (crashed / "individuals.parquet").exists() and not (crashed / "individuals").exists()
+    resumed = read_table(crashed)
+    assert resumed.num_rows == GENS * 6 and resumed.equals(whole)
     header = history(crashed)[0]
     dev = [c for c in header if c.startswith("dev_")]  # the development's columns come last
     assert bool(dev) == (development == "evolved")
