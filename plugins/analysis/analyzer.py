@@ -116,8 +116,33 @@ class PaperAnalyzer(Analyzer):
         if dev_rows:  # after the paper's sections: a study without development reads as before
             dev_pngs = [p.name for p in dev_files if p.suffix == ".png"] or [p.name for p in dev_files]
             report = report.rstrip("\n") + "\n\n" + "\n".join(development.report_lines(dev_rows, dev_pngs)) + "\n"
+        ind_files, ind_lines = self._individuals(sources, runs, out_dir, log)
+        if ind_lines:  # after the other sections: a study whose runs have no individuals.parquet reads as before
+            report = report.rstrip("\n") + "\n\n## Individuals\n\n" + "\n".join(ind_lines).rstrip("\n") + "\n"
+        written += ind_files
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
         for path in written:
             log(f"analyze: wrote {path}")
         return written
+
+    def _individuals(self, sources: list[Path], runs: list, out_dir: Path, log) -> tuple[list[Path], list[str]]:
+        """Each source sweep's runs' lineage, network and species figures (setting
+        ``individuals``), into ``out_dir/individuals``; the report's lines for them."""
+        from .queries import draw_sweep, has_individuals
+
+        cfg = self.config
+        if cfg.individuals == "none":
+            return [], []
+        files: list[Path] = []
+        lines: list[str] = []
+        for source in sources:
+            if not has_individuals(source):
+                continue
+            labels = {r.run: f"{r.morph}_until{r.until}_seed{r.seed}" + (f"_{r.variant_label}" if r.variant else "")
+                      for r in runs}
+            labels = {k: "".join(c if c.isalnum() or c in "._-" else "_" for c in v) for k, v in labels.items()}
+            drawn, said = draw_sweep(source, out_dir / "individuals", labels, cfg.formats, cfg.dpi, log)
+            files += drawn
+            lines += said
+        return files, lines

@@ -27,6 +27,9 @@ class PaperAnalyzerConfig:
     ignore: list = bounded(list(DEFAULT_IGNORE),
                            help="keys (with their sub-keys) never taken as variant keys: they do not change a result")
     dpi: int = bounded(120, ge=50, le=600, help="PNG resolution")
+    individuals: str = bounded("all", choices=["all", "none"],
+                               help="draw each finished run's lineage, network and species figures from its "
+                                    "individuals.parquet (all), or none")
 
     def check(self, prefix: str) -> None:
         for key in [*self.by, *self.ignore]:

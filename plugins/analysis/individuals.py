@@ -312,6 +312,24 @@ def controlled_joints(run_dir: Path) -> tuple[list[str], bool]:
     return [j.name for j in body.controlled], bool(getattr(p.configs["learner"], "closed_loop", False))
 
 
+def best_genome(run_dir: Path, tbl, row: int) -> tuple[list, list] | None:
+    """Row ``row``'s NEAT genome (nodes, links), from ``tbl`` or, for a table read without the
+    genomes (the analyzer's query), from the run's file; None if the genome is not NEAT's."""
+    if {"nodes", "links"} <= set(tbl.column_names):
+        return tbl.column("nodes")[row].as_py(), tbl.column("links")[row].as_py()
+    import pyarrow.compute as pc
+
+    from morphdev.individuals import read_table
+
+    try:
+        full = read_table(run_dir, columns=["generation", "individual", "nodes", "links"])
+    except (KeyError, ValueError):  # pyarrow: no such column
+        return None
+    g, i = tbl.column("generation")[row].as_py(), tbl.column("individual")[row].as_py()
+    hit = full.filter(pc.and_(pc.equal(full["generation"], g), pc.equal(full["individual"], i)))
+    return (hit.column("nodes")[0].as_py(), hit.column("links")[0].as_py()) if hit.num_rows else None
+
+
 def draw_run(run_dir: Path, out_dir: Path, formats=("png",), dpi: int = 120, tbl=None,
              prefix: str = "") -> tuple[list[Path], list[str]]:
     """Draw ``run_dir``'s lineage, network and species figures into ``out_dir`` (file names
@@ -340,10 +358,9 @@ def draw_run(run_dir: Path, out_dir: Path, formats=("png",), dpi: int = 120, tbl
         lines.append(said)
     else:
         save(lineage_figure(cols, lineage(cols), parents), LINEAGE)
-    names = set(tbl.column_names)
-    if {"nodes", "links"} <= names:
-        row = best_row(cols)
-        nodes, links = tbl.column("nodes")[row].as_py(), tbl.column("links")[row].as_py()
+    genome = best_genome(run_dir, tbl, best_row(cols))
+    if genome is not None:
+        nodes, links = genome
         try:
             joints, closed = controlled_joints(run_dir)
         except Exception as err:  # noqa: BLE001 - a run whose config no longer composes: number the outputs

@@ -88,7 +88,8 @@ def test_kill_9_then_resume_equals_a_straight_run(tmp_path, learner, development
     # Resumed: one merged individuals.parquet with every generation's rows, as the straight run's.
     assert (crashed / "individuals.parquet").exists() and not (crashed / "individuals").exists()
     resumed = read_table(crashed)
-    assert resumed.num_rows == GENS * 6 and resumed.equals(whole)
+    evaluations = json.loads((crashed / "summary.json").read_text())["evaluations"]
+    assert resumed.num_rows == evaluations and resumed.equals(whole)  # a row per evaluated individual
     header = history(crashed)[0]
     dev = [c for c in header if c.startswith("dev_")]  # the development's columns come last
     assert bool(dev) == (development == "evolved")
