@@ -52,5 +52,6 @@ nav:
   - Evaluators and speed: evaluators.md
   - The paper's study: paper.md
   - Reproducing the paper: study.md
+  - "Every individual: lineages, networks, species": analysis.md
   - On a cluster: cluster.md
   - The authors' setup: paper-setup.md

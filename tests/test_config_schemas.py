@@ -30,7 +30,9 @@ ADDED_SINCE = {"learner.closed_loop": "false",
                # the development group, its default the paper's (the fingerprint leaves it out)
                "development.name": '"schedule"',
                # the episode's preroll, none by default
-               "episode.preroll_steps": "0"}
+               "episode.preroll_steps": "0",
+               # individuals.parquet, written by default (it changes no result)
+               "individuals": "true"}
 
 
 def _compose_all() -> dict[str, dict]:

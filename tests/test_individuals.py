@@ -211,3 +211,13 @@ def test_best_lineage_query(sweep):
         values = want[(r["morph"], r["until"], r["generation"])]
         assert r["runs"] == len(values) and r["lineage_fitness"] == pytest.approx(float(np.median(values)))
     assert {r["until"] for r in got} == {0, 3}
+
+
+def test_the_docs_show_the_queries_the_tests_run():
+    from tests.conftest import ROOT
+
+    page = (ROOT / "docs" / "analysis.md").read_text()
+    import re
+
+    blocks = re.findall(r"^```sql\n(.*?)^```", page, flags=re.S | re.M)
+    assert [b.rstrip("\n") for b in blocks] == [sql.replace("{sweep}", "<sweep>") for sql in EXAMPLES.values()]
