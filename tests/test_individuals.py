@@ -221,3 +221,44 @@ def test_the_docs_show_the_queries_the_tests_run():
 
     blocks = re.findall(r"^```sql\n(.*?)^```", page, flags=re.S | re.M)
     assert [b.rstrip("\n") for b in blocks] == [sql.replace("{sweep}", "<sweep>") for sql in EXAMPLES.values()]
+
+
+@pytest.mark.slow
+def test_disk_full_while_writing_a_part_keeps_the_saved_generations_and_the_rerun_finishes(tmp_path):
+    """The part's temp file made a symlink to /dev/full: the kernel's own ENOSPC."""
+    args = ["learner.population=4", "seed=8", "record=false", "progress=false"]
+    straight, run = tmp_path / "straight", tmp_path / "run"
+    assert run_cli(*args, "generations=5", f"hydra.run.dir={straight}", cwd=tmp_path).returncode == 0
+    assert run_cli(*args, "generations=3", f"hydra.run.dir={run}", cwd=tmp_path).returncode == 0
+    saved = {name: (run / name).read_bytes() for name in ("checkpoint.json", "history.csv", FILE)}
+    (run / PARTS).mkdir()
+    (run / PARTS / "generation-000003.parquet.tmp").symlink_to("/dev/full")
+    out = run_cli(*args, "generations=5", f"hydra.run.dir={run}", cwd=tmp_path)
+    assert out.returncode == 74, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert len(lines) == 1 and f"cannot write {run / PARTS / 'generation-000003.parquet'}" in lines[0], out.stderr
+    assert "No space left on device" in lines[0] and "generations up to 2 are saved" in lines[0]
+    assert {name: (run / name).read_bytes() for name in saved} == saved
+    assert read_table(run).equals(read_table(straight).filter(pc.less_equal(read_table(straight)["generation"], 2)))
+    out = run_cli(*args, "generations=5", f"hydra.run.dir={run}", cwd=tmp_path)  # room again: it finishes
+    assert out.returncode == 0, out.stderr
+    assert history(run) == history(straight)
+    assert read_table(run).equals(read_table(straight)) and not (run / PARTS).exists()
+
+
+@pytest.mark.slow
+def test_the_analyzer_draws_every_run_beside_an_unchanged_report(sweep, tmp_path):
+    from morphdev.analyze import main as analyze_main
+
+    written = analyze_main([str(sweep), "--out", str(tmp_path / "with"), "--set", "formats=[png]"])
+    page = (tmp_path / "with" / "individuals.md").read_text()
+    assert tmp_path / "with" / "individuals.md" in written
+    for until in (0, 3):
+        for seed in (0, 1):
+            for figure in ("lineage", "network", "species"):
+                name = f"quadruped_until{until}_seed{seed}_{figure}.png"
+                assert (tmp_path / "with" / "individuals" / name).stat().st_size > 5000
+                assert f"(individuals/{name})" in page
+    analyze_main([str(sweep), "--out", str(tmp_path / "without"), "--set", "formats=[png]", "--set", "individuals=none"])
+    assert not (tmp_path / "without" / "individuals.md").exists()
+    assert (tmp_path / "with" / "report.md").read_text() == (tmp_path / "without" / "report.md").read_text()

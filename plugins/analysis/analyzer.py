@@ -116,24 +116,23 @@ class PaperAnalyzer(Analyzer):
         if dev_rows:  # after the paper's sections: a study without development reads as before
             dev_pngs = [p.name for p in dev_files if p.suffix == ".png"] or [p.name for p in dev_files]
             report = report.rstrip("\n") + "\n\n" + "\n".join(development.report_lines(dev_rows, dev_pngs)) + "\n"
-        ind_files, ind_lines = self._individuals(sources, runs, out_dir, log)
-        if ind_lines:  # after the other sections: a study whose runs have no individuals.parquet reads as before
-            report = report.rstrip("\n") + "\n\n## Individuals\n\n" + "\n".join(ind_lines).rstrip("\n") + "\n"
-        written += ind_files
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
+        # Beside report.md, which stays what the runs' histories (a runs.csv) rewrite byte for byte.
+        written += self._individuals(sources, runs, out_dir, log)
         for path in written:
             log(f"analyze: wrote {path}")
         return written
 
-    def _individuals(self, sources: list[Path], runs: list, out_dir: Path, log) -> tuple[list[Path], list[str]]:
+    def _individuals(self, sources: list[Path], runs: list, out_dir: Path, log) -> list[Path]:
         """Each source sweep's runs' lineage, network and species figures (setting
-        ``individuals``), into ``out_dir/individuals``; the report's lines for them."""
+        ``individuals``), into ``out_dir/individuals``, and ``individuals.md`` showing them
+        (nothing for sources without individuals.parquet files, e.g. a runs.csv)."""
         from .queries import draw_sweep, has_individuals
 
         cfg = self.config
         if cfg.individuals == "none":
-            return [], []
+            return []
         files: list[Path] = []
         lines: list[str] = []
         for source in sources:
@@ -145,4 +144,8 @@ class PaperAnalyzer(Analyzer):
             drawn, said = draw_sweep(source, out_dir / "individuals", labels, cfg.formats, cfg.dpi, log)
             files += drawn
             lines += said
-        return files, lines
+        if not lines:
+            return []
+        page = out_dir / "individuals.md"
+        page.write_text("# Individuals: lineages, networks, species\n\n" + "\n".join(lines).rstrip("\n") + "\n")
+        return [*files, page]

@@ -137,7 +137,7 @@ def draw_sweep(sweep: Path, out_dir: Path, labels: dict[str, str], formats=("png
                log=print) -> tuple[list[Path], list[str]]:
     """Each finished run's lineage, network and species figures (:func:`.individuals.draw_run`)
     into ``out_dir``, named ``<label>_lineage.png`` ... with ``labels`` (run directory relative
-    to ``sweep`` -> its label); the report's lines for them."""
+    to ``sweep`` -> its label); the Markdown lines showing them (individuals.md, beside ``out_dir``)."""
     from .individuals import draw_run
 
     found = sweep_individuals(sweep)
