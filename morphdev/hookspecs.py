@@ -59,9 +59,12 @@ def morphdev_generation_save(generation: int, record: dict, run) -> None:
     """Store finished generation ``generation`` (row ``record``, as in ``morphdev_generation_end``).
 
     The core's implementations append the row to history.csv (a wrapper: the row is cut off
-    again if a later write fails), build best.json (``tryfirst``) and checkpoint.json
-    (``trylast``) and hand both to the run's writer thread, which writes them, best.json first,
-    while the next generation runs. When this hook is called, the previous generation's files
+    again if a later write fails), build best.json (``tryfirst``), the generation's part of
+    individuals.parquet and checkpoint.json (``trylast``) and hand them to the run's writer
+    thread, which writes them in that order while the next generation runs; an implementation
+    may add a file of its own to that batch, before the checkpoint, with
+    ``run.pending.writes.append(write)`` (``write()`` runs in the writer thread: it must write
+    only data built beforehand, and raise ``WriteFailed`` if it cannot). When this hook is called, the previous generation's files
     are on disk and the row is in history.csv. The checkpoint is the commit point: anything
     written before it is written again, identically, when a resumed run repeats the generation,
     so an implementation here must write only what a repeat rewrites the same (one registered
