@@ -133,6 +133,22 @@ def sweep_individuals(sweep: Path) -> dict[Path, object]:
     return out
 
 
+def _lineage_lines(tbl) -> list[str]:
+    """The run's best individual and its ancestry in words (nothing for a learner without parents)."""
+    from .individuals import columns, lineage, no_lineage
+
+    meta = {k.decode(): v.decode() for k, v in (tbl.schema.metadata or {}).items()}
+    if no_lineage(meta.get("learner", "?"), meta.get("parents", "unknown")) is not None:
+        return []
+    chain = lineage(columns(tbl))
+    best, first = chain[0], chain[-1]
+    species = len({a.species for a in chain})
+    return [f"Best individual: id {best.id}, {max(best.fitness):.4f} m (generation "
+            f"{best.generations[int(max(range(len(best.fitness)), key=best.fitness.__getitem__))]}); "
+            f"{len(chain)} ancestors back to generation {first.generations[0]} (id {first.id}), in {species} "
+            f"species; parents {meta.get('parents')}.", ""]
+
+
 def draw_sweep(sweep: Path, out_dir: Path, labels: dict[str, str], formats=("png",), dpi: int = 120,
                log=print) -> tuple[list[Path], list[str]]:
     """Each finished run's lineage, network and species figures (:func:`.individuals.draw_run`)
@@ -142,7 +158,7 @@ def draw_sweep(sweep: Path, out_dir: Path, labels: dict[str, str], formats=("png
 
     found = sweep_individuals(sweep)
     files: list[Path] = []
-    lines = [f"Each run's individuals, read with one DuckDB query (`read_parquet('{Path(sweep).name}/**/"
+    lines = ["Each run's individuals, read with one DuckDB query (`read_parquet('<sweep>/**/"
              "individuals.parquet')`): the best individual's lineage, its network and the species over "
              "generations (docs/analysis.md).", ""]
     root = Path(sweep).resolve()
@@ -152,7 +168,7 @@ def draw_sweep(sweep: Path, out_dir: Path, labels: dict[str, str], formats=("png
         drawn, said = draw_run(Path(run), out_dir, formats, dpi, tbl=tbl, prefix=f"{label}_")
         files += drawn
         pngs = [p for p in drawn if p.suffix == ".png"] or drawn
-        lines += [f"### {label}", ""] + [f"- {line}" for line in said] + ([""] if said else [])
+        lines += [f"### {label}", "", *_lineage_lines(tbl)] + [f"- {line}" for line in said] + ([""] if said else [])
         lines += [f"![{p.stem}]({out_dir.name}/{p.name})" for p in pngs] + [""]
         log(f"analyze: {label}: {len(drawn)} figures of its individuals")
     return files, lines

@@ -12,7 +12,8 @@ from (the generation before it, every genome of which may be a parent):
   gene key, same values); on a tie, the one whose shared genes' values differ least from the
   offspring's, then the first in the population's order;
 - its *father* is the genome, other than the mother, that holds the most of the offspring's
-  genes the mother lacks, if it holds at least one: a crossover's genes from the other parent.
+  genes the mother lacks, if it holds at least :data:`FATHER_GENES` of them: a crossover's
+  genes from the other parent.
 
 A gene is a link (key: its innovation; values: its weight) or a hidden or output neuron (key:
 its id; values: activation, a, b, bias, time constant); input and bias neurons are the same
@@ -26,6 +27,9 @@ from __future__ import annotations
 from collections import Counter
 
 INPUT_TYPES = ("input", "bias")
+#: The fewest of an offspring's genes the mother lacks that a father must hold: one gene in
+#: common can be chance (a weight both inherited), a crossover passes on several.
+FATHER_GENES = 2
 
 
 def genes(data: dict) -> dict:
@@ -58,7 +62,7 @@ def derive(children: list[dict], pool: list[dict], pool_ids: list[int]) -> list[
         mother = tied[0] if len(tied) == 1 else min(tied, key=lambda j: (_difference(child, pool[j]), j))
         rest = [item for item in items if pool[mother].get(item[0]) != item[1]]
         others = Counter(j for item in rest for j in holders.get(item, ()) if j != mother)
-        if others:
+        if others and max(others.values()) >= FATHER_GENES:
             best = max(others.values())
             father = min(j for j, c in others.items() if c == best)
             out.append([pool_ids[mother], pool_ids[father]])
