@@ -209,8 +209,6 @@ def drop_uncommitted(run_dir: Path, last_saved: int) -> None:
     for g, path in parts(run_dir).items():
         if g > last_saved:
             path.unlink()
-    for tmp in (Path(run_dir) / PARTS).glob("*.tmp") if (Path(run_dir) / PARTS).is_dir() else ():
-        tmp.unlink()
 
 
 class IndividualsFile:
