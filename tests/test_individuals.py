@@ -264,3 +264,27 @@ def test_the_analyzer_draws_every_run_beside_an_unchanged_report(sweep, tmp_path
     analyze_main([str(sweep), "--out", str(tmp_path / "without"), "--set", "formats=[png]", "--set", "individuals=none"])
     assert not (tmp_path / "without" / "individuals.md").exists()
     assert (tmp_path / "with" / "report.md").read_text() == (tmp_path / "without" / "report.md").read_text()
+
+
+def test_network_marks_recurrent_links_and_names_the_joints():
+    from morphdev_plugins.analysis.individuals import network, positions
+
+    nodes = [{"key": k} for k in (0, 1, 5, 6)]  # neat-python: outputs 0, 1; hidden 5, 6
+    links = [{"source": -1, "target": 5, "weight": 1.0}, {"source": 5, "target": 6, "weight": -0.5},
+             {"source": 6, "target": 5, "weight": 0.3}, {"source": 6, "target": 0, "weight": 2.0},
+             {"source": -2, "target": 1, "weight": 0.1}, {"source": 1, "target": 1, "weight": 0.2},
+             {"source": -2, "target": 0, "weight": 9.0, "enabled": False}]
+    net = network(nodes, links, ["hip", "knee"])
+    assert net.labels == {-1: "sine", -2: "bias", 0: "hip", 1: "knee", 5: "5", 6: "6"}
+    recurrent = {(s, t) for s, t, _, r in net.links if r}
+    assert recurrent == {(6, 5), (1, 1)}  # the link closing the loop and the self-loop
+    assert (-2, 0) not in {(s, t) for s, t, _, _ in net.links}  # a disabled link is not drawn
+    pos = positions(net)
+    assert pos[-1][0] == 0 and pos[5][0] == 1 and pos[6][0] == 2 and pos[0][0] == pos[1][0] == 3
+    multineat = network([{"id": 1, "type": "input"}, {"id": 2, "type": "bias"}, {"id": 3, "type": "output"},
+                         {"id": 4, "type": "hidden"}],
+                        [{"source": 1, "target": 4, "weight": 1.0, "recurrent": False},
+                         {"source": 4, "target": 3, "weight": 1.0, "recurrent": False},
+                         {"source": 3, "target": 4, "weight": -1.0, "recurrent": True}], ["hip"])
+    assert multineat.labels == {1: "sine", 2: "bias", 3: "hip", 4: "4"}
+    assert {(s, t) for s, t, _, r in multineat.links if r} == {(3, 4)}
