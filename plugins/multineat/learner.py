@@ -278,11 +278,11 @@ class MultineatLearner(Learner):
             parents = [derived[i] if i in derived else pool["born"].get(k) for i, k in enumerate(ids)]
         told["born"] = dict(zip(ids, parents))
         node_fields = ("id", "type", "activation", "a", "b", "bias", "time_constant")
-        link_fields = ("from", "to", "innovation", "weight", "recurrent")
+        link_keys = ("from", "to", "innovation", "weight", "recurrent")  # genome_data's; stored as:
+        link_fields = ("source", "target", "innovation", "weight", "recurrent")
         data = told["data"]
         genome = {"nodes": Genes(node_fields, [[tuple(n[f] for f in node_fields) for n in d["neurons"]] for d in data]),
-                  "links": Genes(("source", "target", "innovation", "weight", "recurrent"),
-                                 [[tuple(link[f] for f in link_fields) for link in d["links"]] for d in data])}
+                  "links": Genes(link_fields, [[tuple(link[f] for f in link_keys) for link in d["links"]] for d in data])}
         if told["development"] is not None:
             genome["development_genes"] = told["development"]
         return Individuals(ids=list(told["ids"]), parents=parents, species=list(told["species"]), genome=genome)
