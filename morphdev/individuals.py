@@ -222,7 +222,8 @@ class IndividualsFile:
     @hookimpl
     def morphdev_generation_save(self, generation: int, run) -> None:
         learner = run.learner
-        found = learner.individuals()  # on the main thread: the learner's data as of this generation
+        give = getattr(learner, "individuals", None)  # a learner written before individuals has none
+        found = give() if give is not None else None  # on the main thread: the learner as of this generation
         result = run.result
         name, parents = run.plan.names["learner"], getattr(learner, "parents", "none")
         path = part_path(run.path, generation)
