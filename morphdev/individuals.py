@@ -102,7 +102,8 @@ def table(generation: int, fitness: np.ndarray, unstable: np.ndarray, found: Ind
         "unstable": pa.array(np.asarray(unstable, dtype=bool), pa.bool_()),
     }
     if known:
-        for name, value in found.genome.items():
+        genome = found.genome() if callable(found.genome) else found.genome
+        for name, value in genome.items():
             columns[name] = _genes(value) if isinstance(value, Genes) else _vectors(value)
     parents = parents if known else "unknown"  # a learner that gives no individuals
     meta = {"morphdev.individuals": FORMAT, "learner": learner, "parents": parents,

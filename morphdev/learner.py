@@ -70,7 +70,7 @@ class Candidates(ABC):
 class Genes:
     """One kind of gene of every individual of a generation, as rows.
 
-    ``rows[i]`` lists individual i's genes, each gene a tuple of the values named by
+    ``rows[i]`` lists individual i's genes, each gene a tuple (or list) of the values named by
     ``fields`` (numbers, strings or booleans): individuals.parquet stores them as a list of
     structs per individual (``nodes``, ``links`` ...)."""
 
@@ -87,13 +87,16 @@ class Individuals:
     ``parents``: each individual's parents' ids (one or two; empty for one made from nothing,
     as generation 0's; None where unknown). ``species``: each individual's species id (None:
     the learner has no species). ``genome``: the genomes as plain data, column name -> a
-    :class:`Genes` or one list of numbers per individual (``params``, ``development_genes``).
+    :class:`Genes` or one list of numbers per individual (``params``, ``development_genes``);
+    or a function returning that dict, called in the run's writer thread while the next
+    generation runs (for genomes that take a while to read out and that nothing changes any
+    more, e.g. a population's genomes after reproduction has made the next one).
     """
 
     ids: list[int]
     parents: list[list[int] | None]
     species: list[int] | None = None
-    genome: dict[str, Any] = field(default_factory=dict)
+    genome: dict[str, Any] | Callable[[], dict[str, Any]] = field(default_factory=dict)
 
 
 #: How a learner knows its individuals' parents (:attr:`Learner.parents`).

@@ -280,11 +280,15 @@ class MultineatLearner(Learner):
         node_fields = ("id", "type", "activation", "a", "b", "bias", "time_constant")
         link_keys = ("from", "to", "innovation", "weight", "recurrent")  # genome_data's; stored as:
         link_fields = ("source", "target", "innovation", "weight", "recurrent")
-        data = told["data"]
-        genome = {"nodes": Genes(node_fields, [[tuple(n[f] for f in node_fields) for n in d["neurons"]] for d in data]),
-                  "links": Genes(link_fields, [[tuple(link[f] for f in link_keys) for link in d["links"]] for d in data])}
-        if told["development"] is not None:
-            genome["development_genes"] = told["development"]
+        data, development = told["data"], told["development"]
+
+        def genome() -> dict:  # in the writer thread: plain data, a snapshot of the generation
+            out = {"nodes": Genes(node_fields, [[tuple(n[f] for f in node_fields) for n in d["neurons"]] for d in data]),
+                   "links": Genes(link_fields, [[tuple(lk[f] for f in link_keys) for lk in d["links"]] for d in data])}
+            if development is not None:
+                out["development_genes"] = development
+            return out
+
         return Individuals(ids=list(told["ids"]), parents=parents, species=list(told["species"]), genome=genome)
 
     def history_values(self) -> dict:

@@ -16,7 +16,7 @@ from (the generation before it, every genome of which may be a parent):
   genes from the other parent.
 
 A gene is a link (key: its innovation; values: its weight) or a hidden or output neuron (key:
-its id; values: activation, a, b, bias, time constant); input and bias neurons are the same
+its id and activation function; values: a, b, bias, time constant); input and bias neurons are the same
 in every genome and tell nothing. What this cannot tell apart is stated as such: two
 identical genomes in the parents' generation (a champion and its copy) are the same mother
 to it, and a gene made afresh by a mutation can match no parent. The genes an offspring has
@@ -24,7 +24,9 @@ from no genome of the generation before are those of its mutation.
 """
 from __future__ import annotations
 
-from collections import Counter
+from operator import sub
+
+import numpy as np
 
 INPUT_TYPES = ("input", "bias")
 #: The fewest of an offspring's genes the mother lacks that a father must hold: one gene in
@@ -34,11 +36,11 @@ FATHER_GENES = 2
 
 def genes(data: dict) -> dict:
     """A genome's genes (:func:`~.network.genome_data`) as ``{key: values}``, keys told apart
-    by kind (``("link", innovation)``, ``("neuron", id)``)."""
+    by kind (``("link", innovation)``, ``("neuron", id, activation)``), values numbers."""
     out = {("link", link["innovation"]): (link["weight"],) for link in data["links"]}
     for n in data["neurons"]:
         if n["type"] not in INPUT_TYPES:
-            out[("neuron", n["id"])] = (n["activation"], n["a"], n["b"], n["bias"], n["time_constant"])
+            out[("neuron", n["id"], n["activation"])] = (n["a"], n["b"], n["bias"], n["time_constant"])
     return out
 
 
@@ -46,26 +48,30 @@ def derive(children: list[dict], pool: list[dict], pool_ids: list[int]) -> list[
     """Each of ``children``'s parents' ids (one or two) among ``pool`` (genomes as
     :func:`genes` gives them, ids ``pool_ids``); an empty list for a child that shares no
     gene with any genome of the pool."""
-    holders: dict = {}  # (key, values) -> the pool's genomes holding exactly that gene
-    for j, g in enumerate(pool):
+    column: dict = {}  # (key, values) -> column: each distinct gene of the pool
+    for g in pool:
         for item in g.items():
-            holders.setdefault(item, []).append(j)
+            column.setdefault(item, len(column))
+    held = np.zeros((len(pool), len(column) + 1), dtype=np.int32)  # held[j, c]: genome j holds gene c
+    for j, g in enumerate(pool):
+        held[j, [column[item] for item in g.items()]] = 1
+    missing = len(column)  # the column of genes no genome of the pool holds (all zeros)
     out = []
     for child in children:
-        items = list(child.items())
-        counts = Counter(j for item in items for j in holders.get(item, ()))
-        if not counts:
+        cols = np.array([column.get(item, missing) for item in child.items()], dtype=np.intp)
+        shared = held[:, cols].sum(axis=1) if len(pool) else np.zeros(0, dtype=np.int32)
+        top = int(shared.max()) if len(pool) else 0
+        if top == 0:
             out.append([])
             continue
-        top = max(counts.values())
-        tied = sorted(j for j, c in counts.items() if c == top)
+        tied = np.flatnonzero(shared == top).tolist()
         mother = tied[0] if len(tied) == 1 else min(tied, key=lambda j: (_difference(child, pool[j]), j))
-        rest = [item for item in items if pool[mother].get(item[0]) != item[1]]
-        others = Counter(j for item in rest for j in holders.get(item, ()) if j != mother)
-        if others and max(others.values()) >= FATHER_GENES:
-            best = max(others.values())
-            father = min(j for j, c in others.items() if c == best)
-            out.append([pool_ids[mother], pool_ids[father]])
+        rest = cols[held[mother, cols] == 0]  # the child's genes the mother lacks
+        others = held[:, rest].sum(axis=1)
+        others[mother] = 0
+        best = int(others.max())
+        if best >= FATHER_GENES:
+            out.append([pool_ids[mother], pool_ids[int(np.flatnonzero(others == best)[0])]])
         else:
             out.append([pool_ids[mother]])
     return out
@@ -73,12 +79,12 @@ def derive(children: list[dict], pool: list[dict], pool_ids: list[int]) -> list[
 
 def _difference(child: dict, other: dict) -> tuple[int, float]:
     """How far ``other`` is from ``child`` over the child's genes: the genes it lacks, then the
-    summed absolute difference of the numbers of those it has."""
+    summed absolute difference of the values of those it has."""
     missing, total = 0, 0.0
     for key, values in child.items():
         theirs = other.get(key)
         if theirs is None:
             missing += 1
-            continue
-        total += sum(abs(a - b) for a, b in zip(values, theirs) if not isinstance(a, str))
+        else:
+            total += sum(map(abs, map(sub, values, theirs)))
     return missing, total

@@ -209,11 +209,16 @@ class NeatLearner(Learner):
         gc = self.neat_config.genome_config
         node_fields = ("key", *gene_fields(gc.node_gene_type))
         link_fields = ("source", "target", "innovation", *gene_fields(gc.connection_gene_type))
-        rows = [genome_to_rows(g) for g in genomes]
-        genome = {"nodes": Genes(node_fields, [[tuple(n) for n in r["nodes"]] for r in rows]),
-                  "links": Genes(link_fields, [[tuple(c) for c in r["connections"]] for r in rows])}
-        if self.n_genes:
-            genome["development_genes"] = [list(g.development) for g in genomes]
+        with_development = bool(self.n_genes)
+
+        def genome() -> dict:  # in the writer thread: these genomes are never changed again
+            rows = [genome_to_rows(g) for g in genomes]
+            out = {"nodes": Genes(node_fields, [r["nodes"] for r in rows]),
+                   "links": Genes(link_fields, [r["connections"] for r in rows])}
+            if with_development:
+                out["development_genes"] = [r["development"] for r in rows]
+            return out
+
         return Individuals(ids=list(keys), parents=[None if parents.get(k) is None else list(parents[k]) for k in keys],
                            species=[species.get(k) for k in keys], genome=genome)
 
