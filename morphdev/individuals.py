@@ -219,6 +219,7 @@ class IndividualsFile:
     @hookimpl
     def morphdev_run_start(self, run) -> None:
         drop_uncommitted(run.path, run.last_saved)
+        import pyarrow.parquet  # noqa: F401 - loaded once here, not by the first generation's write
 
     @hookimpl
     def morphdev_generation_save(self, generation: int, run) -> None:

@@ -24,6 +24,7 @@ has the digest it had before). See docs/learners.md.
 from __future__ import annotations
 
 import hashlib
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -272,9 +273,10 @@ class MultineatLearner(Learner):
             # keeps its id) is the same individual, with the parents it was born of.
             known = set(pool["ids"])
             born = [i for i, k in enumerate(ids) if k not in known]
-            if pool["genes"] is None:
+            if pool["genes"] is None:  # a resumed run's first generation: not read out yet
                 pool["genes"] = [gene_values(d) for d in pool["data"]]
-            derived = dict(zip(born, derive([gene_values(told["data"][i]) for i in born], pool["genes"], pool["ids"])))
+            told["genes"] = [gene_values(d) for d in told["data"]]  # the next generation's pool
+            derived = dict(zip(born, derive([told["genes"][i] for i in born], pool["genes"], pool["ids"])))
             parents = [derived[i] if i in derived else pool["born"].get(k) for i, k in enumerate(ids)]
         told["born"] = dict(zip(ids, parents))
         node_fields = ("id", "type", "activation", "a", "b", "bias", "time_constant")
@@ -282,9 +284,11 @@ class MultineatLearner(Learner):
         link_fields = ("source", "target", "innovation", "weight", "recurrent")
         data, development = told["data"], told["development"]
 
+        node, link = itemgetter(*node_fields), itemgetter(*link_keys)
+
         def genome() -> dict:  # in the writer thread: plain data, a snapshot of the generation
-            out = {"nodes": Genes(node_fields, [[tuple(n[f] for f in node_fields) for n in d["neurons"]] for d in data]),
-                   "links": Genes(link_fields, [[tuple(lk[f] for f in link_keys) for lk in d["links"]] for d in data])}
+            out = {"nodes": Genes(node_fields, [list(map(node, d["neurons"])) for d in data]),
+                   "links": Genes(link_fields, [list(map(link, d["links"])) for d in data])}
             if development is not None:
                 out["development_genes"] = development
             return out
