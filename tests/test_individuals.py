@@ -90,7 +90,7 @@ def test_parents_are_individuals_of_the_generation_before(runs):
 def _neat_genes(nodes: list[dict], links: list[dict]) -> dict:
     """A neat-python genome's genes as :func:`morphdev_plugins.multineat.parents.derive` takes them."""
     out = {("link", (c["source"], c["target"])): (c["weight"], c["enabled"]) for c in links}
-    out.update({("node", n["key"]): (n["bias"], n["response"], n["activation"], n["aggregation"]) for n in nodes})
+    out.update({("node", n["key"], n["activation"], n["aggregation"]): (n["bias"], n["response"]) for n in nodes})
     return out
 
 

@@ -46,8 +46,8 @@ def genes(data: dict) -> dict:
 
 def derive(children: list[dict], pool: list[dict], pool_ids: list[int]) -> list[list[int]]:
     """Each of ``children``'s parents' ids (one or two) among ``pool`` (genomes as
-    :func:`genes` gives them, ids ``pool_ids``); an empty list for a child that shares no
-    gene with any genome of the pool."""
+    :func:`genes` gives them: gene key -> a tuple of numbers; ids ``pool_ids``); an empty list
+    for a child that shares no gene with any genome of the pool."""
     column: dict = {}  # (key, values) -> column: each distinct gene of the pool
     for g in pool:
         for item in g.items():
