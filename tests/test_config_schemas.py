@@ -33,7 +33,9 @@ ADDED_SINCE = {"learner.closed_loop": "false",
                "episode.preroll_steps": "0",
                # falls (episode.fall), which change nothing by default
                "episode.fall": '"none"', "episode.fall_when": '"tilt_or_touch"', "episode.fall_angle": "60.0",
-               "episode.fall_height": "0.005"}
+               "episode.fall_height": "0.005",
+               # individuals.parquet, written by default (it changes no result)
+               "individuals": "true"}
 
 
 def _compose_all() -> dict[str, dict]:

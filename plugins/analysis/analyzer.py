@@ -124,6 +124,34 @@ class PaperAnalyzer(Analyzer):
             report = report.rstrip("\n") + "\n\n" + "\n".join(development.report_lines(dev_rows, dev_pngs)) + "\n"
         (out_dir / "report.md").write_text(report)
         written.append(out_dir / "report.md")
+        # Beside report.md, which stays what the runs' histories (a runs.csv) rewrite byte for byte.
+        written += self._individuals(sources, runs, out_dir, log)
         for path in written:
             log(f"analyze: wrote {path}")
         return written
+
+    def _individuals(self, sources: list[Path], runs: list, out_dir: Path, log) -> list[Path]:
+        """Each source sweep's runs' lineage, network and species figures (setting
+        ``individuals``), into ``out_dir/individuals``, and ``individuals.md`` showing them
+        (nothing for sources without individuals.parquet files, e.g. a runs.csv)."""
+        from .queries import draw_sweep, has_individuals
+
+        cfg = self.config
+        if cfg.individuals == "none":
+            return []
+        files: list[Path] = []
+        lines: list[str] = []
+        for source in sources:
+            if not has_individuals(source):
+                continue
+            labels = {r.run: f"{r.morph}_until{r.until}_seed{r.seed}" + (f"_{r.variant_label}" if r.variant else "")
+                      for r in runs}
+            labels = {k: "".join(c if c.isalnum() or c in "._-" else "_" for c in v) for k, v in labels.items()}
+            drawn, said = draw_sweep(source, out_dir / "individuals", labels, cfg.formats, cfg.dpi, log)
+            files += drawn
+            lines += said
+        if not lines:
+            return []
+        page = out_dir / "individuals.md"
+        page.write_text("# Individuals: lineages, networks, species\n\n" + "\n".join(lines).rstrip("\n") + "\n")
+        return [*files, page]
