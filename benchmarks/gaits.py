@@ -1,7 +1,8 @@
 """Likeness to V-REP: the authors' evolved gaits replayed on every engine, as a fraction of
 the distance each walked in V-REP, with the diagnostics that say why a replay falls short.
 
-    python -m benchmarks.gaits [--gaits DIR] [--engines ...] [--replays 5] [--preroll N] [--out benchmarks/results.md]
+    python -m benchmarks.gaits [--gaits DIR] [--engines ...] [--replays 5] [--preroll N] [--set ENGINE.KEY=VALUE]
+                               [--out benchmarks/results.md]
 
 ``--gaits`` is a folder of joint-target CSVs (``python -m morphdev.replay --targets`` files:
 a header of control names, a row per control step) with a ``vrep_fitness.csv`` beside them
@@ -9,7 +10,8 @@ a header of control names, a row per control step) with a ``vrep_fitness.csv`` b
 reached in V-REP); by default ``../shared/gaits`` beside the repository, when present. Each
 gait runs on each engine with ``+experiment=paper growth=none morph=<its morph> sim=<engine>``
 composed through morphdev's own config, as ``morphdev.replay --targets`` composes and builds
-it (the grown body, stage 1), ``--replays`` times, every target plus uniform(-1, +1) mrad
+it (the grown body, stage 1; the preset's episode, its 50 ms preroll included), ``--replays``
+times, every target plus uniform(-1, +1) mrad
 (replay i: ``numpy.random.default_rng(i)``, the same jitter on every engine). Replays are
 chaotic: a 1 mrad change can move the end point by a third of the distance, so the table
 gives the mean, the sample std and the range, never one replay.
@@ -20,9 +22,13 @@ control step) and ``Simulator.probe_joint`` (one joint's position and effort eve
 step): the body box's lowest corner, the root's largest tilt, the feet's slip, the servos'
 saturation (one probe run per controlled joint, on replay 0 only) and the growth joints'
 sag. An engine that is not registered or whose library does not load is skipped and named.
-``--preroll N`` adds ``episode.preroll_steps=N`` (N physics steps at zero targets before the
-first control step; the authors' episode has 10) and writes a section of its own. Writes its
-section into ``results.md`` between the markers below (the rest of the file is left as it is).
+``--preroll N`` replaces the preset's ``episode.preroll_steps`` (10: the physics steps at zero
+targets before the first control step, as the authors' episode starts) by N and writes a
+section of its own (``--preroll 0``: the episode of every result committed before the preset
+had it). ``--set ENGINE.KEY=VALUE`` (repeatable) overrides one engine's ``sim`` key, e.g.
+``--set mujoco.inertia=balanced``: a sensitivity run, which prints its section and writes
+nothing (the committed tables are the shipped settings'). Otherwise writes its section into
+``results.md`` between the markers below (the rest of the file is left as it is).
 """
 from __future__ import annotations
 
@@ -48,9 +54,9 @@ MORPH_ORDER = ("quadruped", "hexapod", "octopod")
 TARGET = 0.85  # the likeness asked of every engine: each gait >= 0.85 as far as V-REP did (mean of 5)
 
 
-def markers(preroll: int) -> tuple[str, str]:
-    """The section's markers in results.md: one section without a preroll, one per preroll."""
-    if not preroll:
+def markers(preroll: int | None) -> tuple[str, str]:
+    """The section's markers in results.md: one for the preset's episode, one per ``--preroll``."""
+    if preroll is None:
         return BEGIN, END
     return f"<!-- gaits-benchmark preroll={preroll} -->", f"<!-- /gaits-benchmark preroll={preroll} -->"
 
@@ -86,9 +92,11 @@ def jittered(targets: np.ndarray, replays: int) -> np.ndarray:
                      for i in range(replays)])
 
 
-def overrides_for(morph: str, engine: str, preroll: int = 0) -> list[str]:
-    """The replay's config overrides (``episode.preroll_steps`` only with a preroll)."""
-    extra = [f"episode.preroll_steps={preroll}"] if preroll else []
+def overrides_for(morph: str, engine: str, preroll: int | None = None, sets: dict | None = None) -> list[str]:
+    """The replay's config overrides: ``episode.preroll_steps`` only when it replaces the
+    preset's, then the ``sim`` keys ``sets`` gives this engine ({engine: {key: value}})."""
+    extra = [f"episode.preroll_steps={preroll}"] if preroll is not None else []
+    extra += [f"sim.{k}={v}" for k, v in (sets or {}).get(engine, {}).items()]
     return [*OVERRIDES, f"morph={morph}", f"sim={engine}", *extra]
 
 
@@ -103,8 +111,8 @@ def build(overrides: list[str], stage: float = 1.0):
     return p, body, p.spec().build()
 
 
-def available(engines) -> tuple[list[str], dict[str, str]]:
-    """The engines that build here, and why each other one was skipped."""
+def available(engines, sets: dict | None = None) -> tuple[list[str], dict[str, str]]:
+    """The engines that build here (with their ``sets``), and why each other one was skipped."""
     from morphdev.plugins import get_registry
 
     registered = set(get_registry().names("simulator"))
@@ -114,7 +122,7 @@ def available(engines) -> tuple[list[str], dict[str, str]]:
             skipped[engine] = "not a registered simulator"
             continue
         try:
-            _, _, sim = build(overrides_for("quadruped", engine))
+            _, _, sim = build(overrides_for("quadruped", engine, sets=sets))
             sim.close()
             ok.append(engine)
         except Exception as err:  # an engine library that does not load: named, then skipped
@@ -226,13 +234,14 @@ def saturation(sim, body, targets: np.ndarray) -> float:
 # -- the measurement ------------------------------------------------------------------------
 
 
-def measure_one(engine: str, gait: dict, folder: Path, replays: int, preroll: int = 0) -> dict:
+def measure_one(engine: str, gait: dict, folder: Path, replays: int, preroll: int | None = None,
+                sets: dict | None = None) -> dict:
     """Fitness of every replay and the diagnostics of ``gait`` on ``engine``."""
     from morphdev.episode import fitness_from
     from morphdev.replay_targets import read_targets
 
     t0, c0 = time.perf_counter(), time.process_time()
-    p, body, sim = build(overrides_for(gait["morph"], engine, preroll))
+    p, body, sim = build(overrides_for(gait["morph"], engine, preroll, sets))
     try:
         base = read_targets(folder / gait["file"], [j.name for j in body.controlled])
         steps = p.run.episode.control_steps
@@ -268,18 +277,20 @@ def measure_one(engine: str, gait: dict, folder: Path, replays: int, preroll: in
         "fitness": f.tolist(), "mean": float(f.mean()), "std": float(f.std(ddof=1)) if len(f) > 1 else 0.0,
         "min": float(f.min()), "max": float(f.max()), "ratio": float(f.mean() / gait["vrep"]),
         "unstable": int(np.sum(unstable)), "start_height": float(body.start_height),
+        "preroll": int(p.run.episode.preroll_steps),
         **{k: float(np.nanmean(v)) for k, v in diag.items() if k not in ("sag_max", "traj_diff")},
         "sag_max": float(np.nanmax(diag["sag_max"])), "traj_diff": float(np.nanmax(diag["traj_diff"])),
         "saturation": sat, "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
     }
 
 
-def measure(engines, gaits, folder: Path, replays: int, preroll: int = 0) -> list[dict]:
+def measure(engines, gaits, folder: Path, replays: int, preroll: int | None = None,
+            sets: dict | None = None) -> list[dict]:
     """Every gait on every engine, one row each (printed as it comes)."""
     rows = []
     for engine in engines:
         for gait in gaits:
-            row = measure_one(engine, gait, folder, replays, preroll)
+            row = measure_one(engine, gait, folder, replays, preroll, sets)
             print(f"{engine:8s} {gait['file']:22s} mean {row['mean']:+.3f} m  ratio {row['ratio']:.2f}  "
                   f"std {row['std']:.3f}  ({row['wall_s']:.1f} s)", flush=True)
             rows.append(row)
@@ -330,15 +341,23 @@ def diagnostic_table(rows: list[dict]) -> list[str]:
     return lines + [""]
 
 
-def render(rows: list[dict], engines, skipped: dict, gaits, folder: Path, replays: int, preroll: int,
-           load: tuple[str, str], command: str, took: tuple[float, float]) -> str:
+def render(rows: list[dict], engines, skipped: dict, gaits, folder: Path, replays: int, preroll: int | None,
+           load: tuple[str, str], command: str, took: tuple[float, float], sets: dict | None = None) -> str:
     """The section of results.md: the likeness tables, what each diagnostic measures, their table."""
     begin, end = markers(preroll)
-    episode = (f"`episode.preroll_steps={preroll}`: {preroll} physics steps at zero targets before the first "
-               "control step, as the authors' episode starts" if preroll else
-               "no preroll (the first control step's targets act from the first physics step; "
-               "`--preroll 10` gives the authors' start, in its own section)")
-    label = f", preroll {preroll} physics steps" if preroll else ""
+    steps = sorted({r["preroll"] for r in rows}) or [preroll]
+    n = steps[0] if len(steps) == 1 else "/".join(map(str, steps))
+    if preroll is None:
+        episode = (f"the preset's episode: `episode.preroll_steps={n}`, {n} physics steps at zero targets before "
+                   "the first control step, as the authors' episode starts (`--preroll 0`: without it, in its "
+                   "own section)")
+    elif preroll:
+        episode = f"`episode.preroll_steps={preroll}`: {preroll} physics steps at zero targets before the first control step"
+    else:
+        episode = ("`episode.preroll_steps=0`: no preroll, the first control step's targets act from the first "
+                   "physics step, as every result committed before the preset had the authors' preroll ran")
+    label = "" if preroll is None else f", `episode.preroll_steps={preroll}`"
+    settings = [f"{e}.{k}={v}" for e, keys in (sets or {}).items() for k, v in keys.items()]
     starts = " / ".join(sorted({f"{r['start_height'] * 1000:.0f}" for r in rows})) or "?"
     lines = [begin, f"## Likeness to V-REP: the authors' evolved gaits on every engine{label}", "",
              f"Command: `{command}` ({len(gaits)} gaits of `{shown(folder)}`, {replays} replays each). Each gait "
@@ -348,6 +367,8 @@ def render(rows: list[dict], engines, skipped: dict, gaits, folder: Path, replay
              "the targets can move the end point by a third of the distance, so only the mean, the sample std "
              "and the range of the replays are reported, never one replay. Load average before / after: "
              f"{load[0]} / {load[1]}. Took {took[0]:.0f} s wall, {took[1]:.0f} s CPU.", ""]
+    if settings:
+        lines += ["Sensitivity run, beside the shipped settings: " + ", ".join(f"`{s}`" for s in settings) + ".", ""]
     if skipped:
         lines += ["Skipped: " + "; ".join(f"{e} ({why})" for e, why in skipped.items()) + ".", ""]
     lines += likeness_tables(rows, engines, gaits)
@@ -387,34 +408,53 @@ def main(argv: list[str] | None = None) -> None:
                         help="a folder of target CSVs with vrep_fitness.csv beside them (default ../shared/gaits)")
     parser.add_argument("--engines", nargs="+", default=list(ENGINES), choices=ENGINES)
     parser.add_argument("--replays", type=int, default=5, help="jittered replays per gait and engine (>= 2)")
-    parser.add_argument("--preroll", type=int, default=0, metavar="N",
-                        help="episode.preroll_steps=N: physics steps at zero targets before the first control "
-                             "step (the authors' episode: 10); its own section of results.md")
+    parser.add_argument("--preroll", type=int, default=None, metavar="N",
+                        help="episode.preroll_steps=N instead of the preset's 10 (physics steps at zero targets "
+                             "before the first control step); its own section of results.md")
+    parser.add_argument("--set", action="append", default=[], metavar="ENGINE.KEY=VALUE", dest="sets",
+                        help="override one engine's sim key (a sensitivity run: prints, writes nothing)")
     parser.add_argument("--out", type=Path, default=Path(__file__).with_name("results.md"))
     args = parser.parse_args(argv)
     if args.replays < 2:
         parser.error("--replays: at least 2 (replays are chaotic; one replay is never reported)")
-    if args.preroll < 0:
+    if args.preroll is not None and args.preroll < 0:
         parser.error("--preroll: >= 0")
+    sets = parse_sets(args.sets, parser)
     gaits = read_gaits(args.gaits)
     before = " ".join(f"{x:.2f}" for x in os.getloadavg())
     t0, c0 = time.perf_counter(), time.process_time()
-    engines, skipped = available(args.engines)
+    engines, skipped = available(args.engines, sets)
     for engine, why in skipped.items():
         print(f"skipped {engine}: {why}")
-    rows = measure(engines, gaits, args.gaits, args.replays, args.preroll)
+    rows = measure(engines, gaits, args.gaits, args.replays, args.preroll, sets)
     took = (time.perf_counter() - t0, time.process_time() - c0)
     after = " ".join(f"{x:.2f}" for x in os.getloadavg())
     command = ("python -m benchmarks.gaits"
                + (f" --gaits {shown(args.gaits)}" if args.gaits.resolve() != DEFAULT_GAITS.resolve() else "")
                + (f" --engines {' '.join(args.engines)}" if list(args.engines) != list(ENGINES) else "")
                + (f" --replays {args.replays}" if args.replays != 5 else "")
-               + (f" --preroll {args.preroll}" if args.preroll else ""))
+               + (f" --preroll {args.preroll}" if args.preroll is not None else "")
+               + "".join(f" --set {s}" for s in args.sets))
     section = render(rows, engines, skipped, gaits, args.gaits, args.replays, args.preroll, (before, after),
-                     command, took)
+                     command, took, sets)
     print(section)
+    if sets:
+        print("--set: a sensitivity run, nothing written")
+        return
     write_section(args.out, *markers(args.preroll), section)
     print(f"wrote {args.out}")
+
+
+def parse_sets(items: list[str], parser: argparse.ArgumentParser) -> dict[str, dict[str, str]]:
+    """``["mujoco.inertia=balanced", ...]`` as {engine: {key: value}}; a malformed one is a usage error."""
+    sets: dict[str, dict[str, str]] = {}
+    for item in items:
+        target, eq, value = item.partition("=")
+        engine, dot, key = target.partition(".")
+        if not (eq and dot and key and value) or engine not in ENGINES:
+            parser.error(f"--set {item}: expected ENGINE.KEY=VALUE with ENGINE one of {', '.join(ENGINES)}")
+        sets.setdefault(engine, {})[key] = value
+    return sets
 
 
 if __name__ == "__main__":

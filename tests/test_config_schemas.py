@@ -31,6 +31,18 @@ ADDED_SINCE = {"learner.closed_loop": "false",
                "development.name": '"schedule"',
                # the episode's preroll, none by default
                "episode.preroll_steps": "0"}
+# Values a preset changed on purpose since the fixture was made (its committed results name the
+# old value on their command lines): {preset's overrides: {key: value as JSON}}, for every line
+# that starts with the preset's overrides.
+PRESET_CHANGES = {"+experiment=paper": {"episode.preroll_steps": "10"}}
+
+
+def _changed_on_purpose(line: str) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for preset, keys in PRESET_CHANGES.items():
+        if line == preset or line.startswith(preset + " "):
+            out.update(keys)
+    return out
 
 
 def _compose_all() -> dict[str, dict]:
@@ -97,10 +109,12 @@ def _flat(data, prefix: str = "") -> dict[str, str]:
 @pytest.mark.parametrize("line", sorted(_expected()))
 def test_composed_config_unchanged(composed, line):
     want, got = _expected()[line], composed[line]
+    on_purpose = _changed_on_purpose(line)
     for part in ("config", "hydra"):
         a, b = _flat(got[part]), _flat(want[part])
-        changed = {k: (a.get(k), b.get(k)) for k in sorted(set(a) | set(b))
-                   if a.get(k) != b.get(k) and not (k not in b and ADDED_SINCE.get(k) == a[k])}
+        expected = lambda k: on_purpose[k] if part == "config" and k in on_purpose else (
+            ADDED_SINCE.get(k) if k not in b else b[k])
+        changed = {k: (a.get(k), b.get(k)) for k in sorted(set(a) | set(b)) if a.get(k) != expected(k)}
         assert not changed, f"{line}: {part} (now, before): {changed}"
 
 

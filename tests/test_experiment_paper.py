@@ -17,6 +17,7 @@ def test_the_four_choices_of_the_authors_setup():
     assert cfg.sim.servo == "vrep"
     assert cfg.learner.name == "multineat"
     assert cfg.episode.fitness == "head_x"
+    assert cfg.episode.preroll_steps == 10  # 50 ms at zero targets first, as the authors' episode
     assert cfg.generations == 300 and cfg.learner.population == 50
     params = cfg.hydra.sweeper.params
     assert params["growth.until"] == "0,20,40,60,80,100,120" and params.seed == "range(30)"
@@ -28,6 +29,7 @@ def test_the_four_choices_of_the_authors_setup():
     ("sim.servo=pd", "sim.servo", "pd"),
     ("morph.layout=compact", "morph.layout", "compact"),
     ("episode.fitness=forward", "episode.fitness", "forward"),
+    ("episode.preroll_steps=0", "episode.preroll_steps", 0),
     ("sim=pybullet", "sim.servo", "vrep"),
     ("sim=dart", "sim.servo", "vrep"),
 ])
@@ -37,6 +39,14 @@ def test_each_choice_is_one_override_away(override, key, value):
     for part in key.split("."):
         node = node[part]
     assert node == value
+
+
+def test_the_development_study_keeps_its_committed_episode():
+    """It shares the preset's setup but ran without the preroll: its results stay reproducible."""
+    with initialize_config_module(config_module="morphdev_conf", version_base=None):
+        cfg = compose("config", overrides=["+experiment=development_study"], return_hydra_config=True)
+    assert cfg.episode.preroll_steps == 0
+    assert cfg.sim.servo == "vrep" and cfg.learner.name == "multineat" and cfg.morph.layout == "scene"
 
 
 @pytest.mark.slow

@@ -26,6 +26,10 @@ sim:
   servo: vrep
 episode:
   fitness: head_x
+  # No preroll, unlike the paper preset (episode.preroll_steps: 10): this study's committed
+  # results (docs/results/development_study) and the paper conditions they are compared with
+  # (fidelity run (a)) ran before the preset had it, so 0 keeps them reproducible.
+  preroll_steps: 0
 generations: 300
 evaluator:
   workers: 1   # one core per job; jobs x workers <= cores (docs/study.md)

@@ -11,10 +11,11 @@
 #   python -m morphdev -m +experiment=paper hydra/launcher=slurm     # SLURM array
 #   python -m morphdev.analyze multirun/<date>/<time>                # figures, tests, report
 #
-# Any of the four choices can be undone beside it (learner=neat, sim.servo=pd,
-# morph.layout=compact, episode.fitness=forward), and a command-line sweep of a key replaces
-# the preset's. growth.until=0 is the reference (linear growth with until 0 is the full
-# body from generation 0, the same as growth=none). Each job uses one core
+# Each episode starts as the authors' did, with 50 ms at zero targets (episode.preroll_steps).
+# Any of these choices can be undone beside it (learner=neat, sim.servo=pd,
+# morph.layout=compact, episode.fitness=forward, episode.preroll_steps=0), and a command-line
+# sweep of a key replaces the preset's. growth.until=0 is the reference (linear growth with
+# until 0 is the full body from generation 0, the same as growth=none). Each job uses one core
 # (evaluator.workers: 1) so that parallel jobs never oversubscribe the machine.
 defaults:
   - override /growth: linear
@@ -27,6 +28,11 @@ sim:
   servo: vrep
 episode:
   fitness: head_x
+  # The authors' episode starts with one 50 ms simulation step at the scene's zero targets
+  # (V-REP's streaming request of the head's position triggers it) before the network's first
+  # output: 10 physics steps of 5 ms. Every result committed before the preset had it was run
+  # with 0; their commands say episode.preroll_steps=0 (docs/study.md).
+  preroll_steps: 10
 generations: 300
 evaluator:
   workers: 1   # one core per job; jobs x workers <= cores (docs/study.md)

@@ -24,6 +24,8 @@ py=${1:?python of the checkout}; out=${2:?folder for the sweeps}
 mkdir -p "$out"
 common=(-m +experiment=development_study hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
 run_piece development_study
-common=(-m +experiment=paper morph=quadruped growth.until=0,60 'seed=range(10)' hydra/launcher=joblib
-        hydra.launcher.n_jobs=2 progress=false)
+# episode.preroll_steps=0: the committed results ran before +experiment=paper started each
+# episode with the authors' 50 ms preroll; 0 keeps this script reproducing them.
+common=(-m +experiment=paper episode.preroll_steps=0 morph=quadruped growth.until=0,60 'seed=range(10)'
+        hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
 run_piece paper_quadruped
