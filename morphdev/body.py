@@ -26,6 +26,29 @@ import numpy as np
 
 Vec3 = tuple[float, float, float]
 
+#: How a backend treats a link's moments of inertia (its ``sim.inertia``): ``given``, as the
+#: body gives them, even when they break the triangle inequality (no rigid body has such
+#: moments, the authors' scenes store them, and ODE, pybullet and DART step them as they are);
+#: ``balanced``, each link whose moments break it gets their mean on every axis (MuJoCo's
+#: compiler, ``balanceinertia``, the only way it compiles them); ``auto``, the engine's own way.
+INERTIA_CHOICES = ("auto", "given", "balanced")
+
+
+def obeys_triangle(moments) -> bool:
+    """Whether principal moments can be a rigid body's: none larger than the other two together."""
+    a, b, c = (float(m) for m in moments)
+    return a <= b + c and b <= a + c and c <= a + b
+
+
+def balanced_moments(moments) -> Vec3:
+    """MuJoCo's compiler rule (``balanceinertia``): moments that break the triangle inequality
+    become their mean on every axis; valid ones are returned as they are."""
+    a, b, c = (float(m) for m in moments)
+    if obeys_triangle((a, b, c)):
+        return (a, b, c)
+    mean = (a + b + c) / 3.0
+    return (mean, mean, mean)
+
 
 @dataclass(frozen=True)
 class Joint:
@@ -107,6 +130,13 @@ class Link:
         """``inertia`` if given, else the solid box's moments."""
         return self.inertia if self.inertia is not None else self.box_inertia()
 
+    def balanced(self) -> "Link":
+        """This link with :func:`balanced_moments` of its explicit moments (itself if it has
+        none, or if they obey the triangle inequality)."""
+        if self.inertia is None or obeys_triangle(self.inertia):
+            return self
+        return replace(self, inertia=balanced_moments(self.inertia))
+
 
 @dataclass(frozen=True)
 class Body:
@@ -157,6 +187,11 @@ class Body:
     def root(self) -> Link:
         """The root link, ``links[0]``."""
         return self.links[0]
+
+    def balanced(self) -> "Body":
+        """This body with every link :meth:`Link.balanced` (``sim.inertia=balanced``)."""
+        links = tuple(link.balanced() for link in self.links)
+        return self if links == tuple(self.links) else replace(self, links=links)
 
     @property
     def joints(self) -> list[tuple[Link, Joint]]:

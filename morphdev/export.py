@@ -117,6 +117,8 @@ def export(fmt: str | None, overrides: list[str], stage: float) -> tuple[str, st
     sim = p.spec().build()
     try:
         text = sim.export(body, fmt, source)
+    except ConfigError as err:  # a setting no file of this format can carry
+        fail(str(err))
     finally:
         sim.close()
     return fmt, sim_name, text, body

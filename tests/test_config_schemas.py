@@ -30,11 +30,13 @@ ADDED_SINCE = {"learner.closed_loop": "false",
                # the development group, its default the paper's (the fingerprint leaves it out)
                "development.name": '"schedule"',
                # the episode's preroll, none by default
-               "episode.preroll_steps": "0"}
+               "episode.preroll_steps": "0",
+               # how a backend takes moments that break the triangle inequality: its own way
+               "sim.inertia": '"auto"'}
 # Values a preset changed on purpose since the fixture was made (its committed results name the
 # old value on their command lines): {preset's overrides: {key: value as JSON}}, for every line
 # that starts with the preset's overrides.
-PRESET_CHANGES = {"+experiment=paper": {"episode.preroll_steps": "10"}}
+PRESET_CHANGES = {"+experiment=paper": {"episode.preroll_steps": "10", "sim.inertia": '"given"'}}
 
 
 def _changed_on_purpose(line: str) -> dict[str, str]:

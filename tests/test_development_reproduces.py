@@ -32,9 +32,10 @@ def committed_rows(until: int, seed: int) -> list[dict]:
 
 @pytest.mark.parametrize("until,seed", [(0, 0), (60, 1)])
 def test_fidelity_run_a_reproduces(until, seed, tmp_path):
-    # episode.preroll_steps=0: the committed runs ran before the preset had the authors' preroll
-    overrides = ["+experiment=paper", "episode.preroll_steps=0", "morph=quadruped", f"growth.until={until}", f"seed={seed}",
-                 f"generations={GENERATIONS}", "record=false", "progress=false", "hydra.mode=RUN"]
+    # The committed runs ran before the preset had the authors' preroll and MuJoCo the scenes' moments
+    overrides = ["+experiment=paper", "episode.preroll_steps=0", "sim.inertia=auto", "morph=quadruped",
+                 f"growth.until={until}", f"seed={seed}", f"generations={GENERATIONS}", "record=false",
+                 "progress=false", "hydra.mode=RUN"]
     cfg = compose_config(overrides)
     assert cfg.development.name == "schedule"  # the default: the paper's
     run_experiment(plan(cfg), tmp_path)

@@ -18,6 +18,7 @@ def test_the_four_choices_of_the_authors_setup():
     assert cfg.learner.name == "multineat"
     assert cfg.episode.fitness == "head_x"
     assert cfg.episode.preroll_steps == 10  # 50 ms at zero targets first, as the authors' episode
+    assert cfg.sim.inertia == "given"  # the scenes' moments as ODE steps them, on MuJoCo too
     assert cfg.generations == 300 and cfg.learner.population == 50
     params = cfg.hydra.sweeper.params
     assert params["growth.until"] == "0,20,40,60,80,100,120" and params.seed == "range(30)"
@@ -30,6 +31,8 @@ def test_the_four_choices_of_the_authors_setup():
     ("morph.layout=compact", "morph.layout", "compact"),
     ("episode.fitness=forward", "episode.fitness", "forward"),
     ("episode.preroll_steps=0", "episode.preroll_steps", 0),
+    ("sim.inertia=auto", "sim.inertia", "auto"),
+    ("sim=ode", "sim.inertia", "given"),
     ("sim=pybullet", "sim.servo", "vrep"),
     ("sim=dart", "sim.servo", "vrep"),
 ])
@@ -45,7 +48,7 @@ def test_the_development_study_keeps_its_committed_episode():
     """It shares the preset's setup but ran without the preroll: its results stay reproducible."""
     with initialize_config_module(config_module="morphdev_conf", version_base=None):
         cfg = compose("config", overrides=["+experiment=development_study"], return_hydra_config=True)
-    assert cfg.episode.preroll_steps == 0
+    assert cfg.episode.preroll_steps == 0 and cfg.sim.inertia == "auto"
     assert cfg.sim.servo == "vrep" and cfg.learner.name == "multineat" and cfg.morph.layout == "scene"
 
 

@@ -24,11 +24,13 @@ morph:
   layout: scene
 sim:
   servo: vrep
+  inertia: auto   # as its committed results ran (the paper preset now has given)
 episode:
   fitness: head_x
   # No preroll, unlike the paper preset (episode.preroll_steps: 10): this study's committed
   # results (docs/results/development_study) and the paper conditions they are compared with
-  # (fidelity run (a)) ran before the preset had it, so 0 keeps them reproducible.
+  # (fidelity run (a)) ran before the preset had it (and sim.inertia=given), so 0 keeps them
+  # reproducible.
   preroll_steps: 0
 generations: 300
 evaluator:

@@ -11,12 +11,14 @@
 #   python -m morphdev -m +experiment=paper hydra/launcher=slurm     # SLURM array
 #   python -m morphdev.analyze multirun/<date>/<time>                # figures, tests, report
 #
-# Each episode starts as the authors' did, with 50 ms at zero targets (episode.preroll_steps).
+# Each episode starts as the authors' did, with 50 ms at zero targets (episode.preroll_steps),
+# and every engine steps the scenes' moments of inertia as ODE does (sim.inertia=given).
 # Any of these choices can be undone beside it (learner=neat, sim.servo=pd,
-# morph.layout=compact, episode.fitness=forward, episode.preroll_steps=0), and a command-line
-# sweep of a key replaces the preset's. growth.until=0 is the reference (linear growth with
-# until 0 is the full body from generation 0, the same as growth=none). Each job uses one core
-# (evaluator.workers: 1) so that parallel jobs never oversubscribe the machine.
+# morph.layout=compact, episode.fitness=forward, episode.preroll_steps=0, sim.inertia=auto),
+# and a command-line sweep of a key replaces the preset's. growth.until=0 is the reference
+# (linear growth with until 0 is the full body from generation 0, the same as growth=none).
+# Each job uses one core (evaluator.workers: 1) so that parallel jobs never oversubscribe the
+# machine.
 defaults:
   - override /growth: linear
   - override /learner: multineat
@@ -26,6 +28,10 @@ morph:
   layout: scene
 sim:
   servo: vrep
+  # The scenes' moments as they are, on every engine as in ODE: MuJoCo's compiler would
+  # balance them (its auto); the other engines take them as given anyway (docs/backends.md,
+  # "Likeness to V-REP"). Results committed before: sim.inertia=auto on their command lines.
+  inertia: given
 episode:
   fitness: head_x
   # The authors' episode starts with one 50 ms simulation step at the scene's zero targets

@@ -24,8 +24,9 @@ py=${1:?python of the checkout}; out=${2:?folder for the sweeps}
 mkdir -p "$out"
 common=(-m +experiment=development_study hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
 run_piece development_study
-# episode.preroll_steps=0: the committed results ran before +experiment=paper started each
-# episode with the authors' 50 ms preroll; 0 keeps this script reproducing them.
-common=(-m +experiment=paper episode.preroll_steps=0 morph=quadruped growth.until=0,60 'seed=range(10)'
+# episode.preroll_steps=0 sim.inertia=auto: the committed results ran before +experiment=paper
+# started each episode with the authors' 50 ms preroll and had MuJoCo step the scenes' moments
+# as given; these two keep this script reproducing them.
+common=(-m +experiment=paper episode.preroll_steps=0 sim.inertia=auto morph=quadruped growth.until=0,60 'seed=range(10)'
         hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
 run_piece paper_quadruped

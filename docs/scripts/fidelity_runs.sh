@@ -14,9 +14,10 @@
 #   python -m morphdev.analyze <sweeps dir>/paper_quadruped --out docs/results/paper_quadruped
 set -u
 py=${1:?python of the checkout}; out=${2:?folder for the sweeps}; shift 2
-# episode.preroll_steps=0: the committed results ran before +experiment=paper started each
-# episode with the authors' 50 ms preroll; 0 keeps this script reproducing them.
-common=(-m +experiment=paper episode.preroll_steps=0 morph=quadruped growth.until=0,60 'seed=range(10)'
+# episode.preroll_steps=0 sim.inertia=auto: the committed results ran before +experiment=paper
+# started each episode with the authors' 50 ms preroll and had MuJoCo step the scenes' moments
+# as given; these two keep this script reproducing them.
+common=(-m +experiment=paper episode.preroll_steps=0 sim.inertia=auto morph=quadruped growth.until=0,60 'seed=range(10)'
         hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
 . "$(dirname "$0")/sweep_piece.sh"
 mkdir -p "$out"

@@ -28,9 +28,10 @@
 # (with pyb80 and dart80 instead of g80a and g80b: their two folders in place of quadruped_g80)
 set -u
 py=${1:?python of the checkout}; out=${2:?folder for the sweeps}; shift 2
-# episode.preroll_steps=0: the committed results ran before +experiment=paper started each
-# episode with the authors' 50 ms preroll; 0 keeps this script reproducing them.
-common=(-m +experiment=paper episode.preroll_steps=0 generations=300 hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
+# episode.preroll_steps=0 sim.inertia=auto: the committed results ran before +experiment=paper
+# started each episode with the authors' 50 ms preroll and had MuJoCo step the scenes' moments
+# as given; these two keep this script reproducing them.
+common=(-m +experiment=paper episode.preroll_steps=0 sim.inertia=auto generations=300 hydra/launcher=joblib hydra.launcher.n_jobs=2 progress=false)
 . "$(dirname "$0")/sweep_piece.sh"
 mkdir -p "$out"
 [ $# -gt 0 ] || set -- q80 hex oct pyb pybr dart qrest pyb80 dart80

@@ -99,8 +99,9 @@ def _collision_detector(name: str):
     return factories[name]()
 
 
-def compile_body(body: Body, physics_dt: float, collision_detector: str) -> CompiledBody:
-    """Build the world for ``body``: robot skeleton (servo actuators, limits on) + ground."""
+def compile_body(body: Body, physics_dt: float, collision_detector: str, balanced: bool = False) -> CompiledBody:
+    """Build the world for ``body``: robot skeleton (servo actuators, limits on) + ground;
+    ``balanced``: every link's moments as :meth:`~morphdev.body.Link.balanced` gives them."""
     robot = dart.dynamics.Skeleton(body.name)
     nodes: dict[str, object] = {}
     order = []
@@ -123,7 +124,7 @@ def compile_body(body: Body, physics_dt: float, collision_detector: str) -> Comp
             joint.setCoulombFriction(0, 0.0)
         joint.setName(link.joint.name if link.joint is not None else "root")
         node.setName(link.name)
-        node.setInertia(link_inertia(link))
+        node.setInertia(link_inertia(link.balanced() if balanced else link))
         _add_box(node, link, body.friction)
         nodes[link.name] = node
         order.append(node)

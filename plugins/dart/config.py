@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from morphdev.body import INERTIA_CHOICES
 from morphdev.config import bounded
 
 
@@ -36,6 +37,8 @@ class DartConfig:
     servo_gain: float = bounded(
         20.0, gt=0.0, help="servo=pd: revolute servo, commanded velocity per unit of position error (1/s)",
     )
+    # DART steps the scenes' moments as they are; balanced gives them as MuJoCo's compiler would.
+    inertia: str = bounded("auto", choices=INERTIA_CHOICES, help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean (MuJoCo's compiler rule)")
     growth_gain: float = bounded(
         20.0, gt=0.0, help="servo=pd: prismatic (growth) servo, commanded velocity per metre of error (1/s)",
     )

@@ -89,7 +89,8 @@ class DartSimulator(Simulator):
         if cb is None:
             while len(self._cache) >= CACHED_BODIES:
                 self._cache.pop(next(iter(self._cache)))
-            cb = self._cache[key] = compile_body(body, self.episode.physics_dt, self.config.collision_detector)
+            cb = self._cache[key] = compile_body(body, self.episode.physics_dt, self.config.collision_detector,
+                                                 balanced=self.config.inertia == "balanced")
             self.compiles += 1
         elif cb.posed != body.key():
             pose(cb, body)

@@ -161,6 +161,19 @@ def _vrep_servos(spec: mujoco.MjSpec, joints: list, config: MujocoConfig, timest
         damper.biasprm[:3] = [0.0, 0.0, -1.0]
 
 
+def given_inertia(model: mujoco.MjModel, body: Body) -> None:
+    """Write each link's own principal moments into the compiled ``model`` (``sim.inertia=given``).
+
+    The compiler balanced the links whose moments break the triangle inequality; MuJoCo's
+    runtime takes them as they are (they stay positive, and the body frames' inertial axes are
+    the links' own: the spec gives diagonal moments, so ``body_iquat`` is the identity).
+    ``mj_setConst`` (in :func:`~.model.pose`) then derives the constants from them.
+    """
+    for link in body.links:
+        if link.inertia is not None:
+            model.body_inertia[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, link.name)] = link.inertia
+
+
 def compile_body(body: Body, config: MujocoConfig, timestep: float, spec: mujoco.MjSpec | None = None) -> Compiled:
     """Compile ``body``, collect the indices of its joints, links and front site, and
     :func:`~.model.pose` it (start state, V-REP gains).
@@ -169,6 +182,8 @@ def compile_body(body: Body, config: MujocoConfig, timestep: float, spec: mujoco
     copies the posed model back into it); None builds one.
     """
     model = (spec if spec is not None else build_spec(body, config, timestep)).compile()
+    if config.inertia == "given":
+        given_inertia(model, body)
     name2id = lambda kind, name: mujoco.mj_name2id(model, kind, name)
     jnt = lambda name: int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, name)])
     servoed = body.controlled + body.growth_joints

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from morphdev.body import INERTIA_CHOICES
 from morphdev.config import ConfigError, bounded
 
 INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4", "discrete")
@@ -35,6 +36,13 @@ class MujocoConfig:
     prismatic_kp: float = bounded(20000.0, ge=0.0, help="prismatic servo stiffness (N / m)")
     prismatic_kv: float = bounded(100.0, ge=0.0, help="prismatic servo damping (N s / m)")
     prismatic_armature: float = bounded(0.0, ge=0.0, help="prismatic joint armature (kg)")
+    # Moments that break the triangle inequality (the authors' scenes'): MuJoCo's compiler
+    # refuses them, so auto/balanced give such a link their mean on every axis
+    # (compiler.balanceinertia); given writes the body's own into the compiled model, which
+    # MuJoCo's runtime steps as ODE, pybullet and DART do (docs/backends.md, "Inertia").
+    inertia: str = bounded(
+        "auto", choices=INERTIA_CHOICES,
+        help="moments breaking the triangle inequality: auto/balanced: their mean (the compiler's); given: as the body gives them")
     limit_timeconst: float = bounded(
         0.01, gt=0.0, help="joint-limit solref time constant (s); MuJoCo's default is 0.02, its floor 2 physics steps")
     integrator: str = bounded("discrete", choices=INTEGRATORS, help="MuJoCo integrator")

@@ -23,6 +23,7 @@ import mujoco.rollout
 import numpy as np
 
 from morphdev.body import Body
+from morphdev.config import ConfigError
 from morphdev.episode import EpisodeConfig
 from morphdev.simulator import BatchResult, GrowthPlan, JointProbe, Policy, Simulator, Trajectory
 
@@ -388,6 +389,10 @@ class MujocoSimulator(Simulator):
         (:mod:`~.export`); ``source`` is named in the file's comment."""
         if fmt not in self.export_formats:
             raise ValueError(f"{fmt}: MuJoCo exports {', '.join(self.export_formats)}")
+        if self.config.inertia == "given" and body.balanced() is not body:
+            raise ConfigError("sim.inertia=given: the links' moments break the triangle inequality, which "
+                              "MuJoCo's compiler refuses, so no MJCF file can carry them; export with "
+                              "sim.inertia=balanced")
         from .export import to_mjcf
 
         return to_mjcf(body, self.config, self.episode, source)
@@ -396,6 +401,11 @@ class MujocoSimulator(Simulator):
         """Total mass of the compiled model (kg)."""
         model = self.compiled(body).model
         return float(model.body_mass.sum())
+
+    def model_inertia(self, body: Body) -> np.ndarray:
+        """[L, 3] principal moments of every link as the compiled model holds them (``sim.inertia``)."""
+        c = self.compiled(body)
+        return np.array(c.model.body_inertia[c.link_bodies], dtype=float)
 
     def close(self) -> None:
         for pool in self._pools.values():

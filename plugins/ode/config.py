@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from morphdev.body import INERTIA_CHOICES
 from morphdev.config import bounded
 
 
@@ -43,6 +44,9 @@ class OdeConfig:
     contact_surface_layer: float = bounded(
         0.0002, ge=0.0, help="dWorldSetContactSurfaceLayer (m): penetration left uncorrected (V-REP: 0.2 mm)",
     )
+    # ODE steps the scenes' moments as they are; balanced gives them as MuJoCo's compiler
+    # would (each offending link their mean), to measure what that costs on the authors' engine.
+    inertia: str = bounded("auto", choices=INERTIA_CHOICES, help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean (MuJoCo's compiler rule)")
     max_angular_speed: float = bounded(
         0.0, ge=0.0,
         help="dWorldSetMaxAngularSpeed (rad/s) on every link; 0: none (CoppeliaSim's ODE plugin sets 200)",

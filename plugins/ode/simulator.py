@@ -162,7 +162,8 @@ class OdeSimulator(Simulator):
                     raise ValueError(f"{body.name}: link {link.name} needs a joint and a parent listed before it")
                 parent.append(names[link.parent])
                 joints.append((i, names[link.parent], link.joint))
-            moments = tuple(float(v) for v in link.principal_inertia())
+            own = link.balanced() if self.config.inertia == "balanced" else link
+            moments = tuple(float(v) for v in own.principal_inertia())
             # ODE aborts the process (an assertion in dBodySetMass) on these: refuse them here.
             if not (link.mass > 0 and all(v > 0 and math.isfinite(v) for v in moments)):
                 raise ValueError(f"{body.name}: link {link.name}: ODE needs a positive mass and positive moments "

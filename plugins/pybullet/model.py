@@ -53,12 +53,14 @@ class Model:
     link_index: list[int]  # pybullet link index of body.links[1:], in body order
 
 
-def load(p, cid: int, body: Body) -> Model:
-    """Load ``body`` into client ``cid`` of the pybullet module ``p`` and save its start state."""
+def load(p, cid: int, body: Body, balanced: bool = False) -> Model:
+    """Load ``body`` into client ``cid`` of the pybullet module ``p`` and save its start state;
+    ``balanced``: every link's moments as :meth:`~morphdev.body.Link.balanced` gives them."""
+    own = body.balanced() if balanced else body
     fd, path = tempfile.mkstemp(suffix=".urdf", prefix="morphdev_")
     try:
         with os.fdopen(fd, "w") as f:
-            f.write(body_to_urdf(body, loadable=True))
+            f.write(body_to_urdf(own, loadable=True))
         ox, oy, _ = body.root.origin
         uid = p.loadURDF(
             path, basePosition=(ox, oy, body.start_height), flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid,
@@ -79,7 +81,7 @@ def load(p, cid: int, body: Body) -> Model:
         )
     # Moments the URDF importer would have zeroed (body_to_urdf wrote a placeholder):
     # changeDynamics takes them as they are. restoreState leaves them alone.
-    for link in body.links:
+    for link in own.links:
         if not bullet_accepts(link.principal_inertia()):
             i = -1 if link.joint is None else child[link.name]
             p.changeDynamics(uid, i, localInertiaDiagonal=link.principal_inertia(), physicsClientId=cid)

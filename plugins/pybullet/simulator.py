@@ -77,6 +77,7 @@ class PybulletSimulator(Simulator):
         self._kp_rev = min(1.0, ep.physics_dt / c.revolute_time_constant)
         self._kp_pri = min(1.0, ep.physics_dt / c.prismatic_time_constant)
         self._vrep = c.servo == "vrep"
+        self._balanced = c.inertia == "balanced"
         self._model: Model | None = None  # one body at a time: others would collide with it
         self.compiles = 0  # URDF loads by this simulator (growth reuses the loaded model)
         self._model_body: Body | None = None  # the body the model was last given
@@ -95,7 +96,7 @@ class PybulletSimulator(Simulator):
             return m
         self._drop()
         self.compiles += 1
-        self._model = load(self._p, self._cid, body)
+        self._model = load(self._p, self._cid, body, balanced=self._balanced)
         return self._model
 
     def _drop(self) -> None:
@@ -355,7 +356,7 @@ class PybulletSimulator(Simulator):
         The file loaded differs only where pybullet's importer would zero a link's moments
         (see :func:`~morphdev_plugins.pybullet.urdf.body_to_urdf`); those are set after loading.
         """
-        return body_to_urdf(body)
+        return body_to_urdf(body.balanced() if self._balanced else body)
 
     def export(self, body: Body, fmt: str = "urdf", source: str | None = None) -> str:
         """The URDF this simulator loads for ``body``, with a comment giving every setting it
@@ -364,7 +365,8 @@ class PybulletSimulator(Simulator):
             raise ValueError(f"{fmt}: pybullet exports {', '.join(self.export_formats)}")
         from .export import to_urdf
 
-        return to_urdf(body, self.config, self.episode, (self._kp_rev, self._kp_pri), source)
+        own = body.balanced() if self._balanced else body
+        return to_urdf(own, self.config, self.episode, (self._kp_rev, self._kp_pri), source)
 
     def close(self) -> None:
         if getattr(self, "_cid", -1) >= 0:

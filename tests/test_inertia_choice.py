@@ -1,0 +1,87 @@
+"""``sim.inertia``: how each backend takes moments that break the triangle inequality (the
+authors' scenes store such moments): as given, or balanced as MuJoCo's compiler does; ``auto``
+is each engine's own way and leaves every earlier run as it was."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from morphdev.body import balanced_moments, obeys_triangle
+from morphdev.config import ConfigError
+from morphdev.plugins import get_registry
+
+ENGINES = [e for e in ("mujoco", "pybullet", "dart", "ode") if e in get_registry().names("simulator")]
+AUTO = {"mujoco": "balanced", "pybullet": "given", "dart": "given", "ode": "given"}
+
+
+def build(engine: str, **config):
+    try:
+        return get_registry().build("simulator", engine, config, prefix="sim")
+    except ImportError as err:  # an engine library that is not installed here
+        pytest.skip(f"{engine}: {err}")
+
+
+def scene_body(legs: int = 4):
+    return get_registry().build("morphology", "legged", {"legs": legs, "layout": "scene"}, prefix="morph").body(1.0)
+
+
+def test_balanced_moments_follow_mujocos_rule():
+    assert balanced_moments((1.0, 2.0, 3.0)) == (1.0, 2.0, 3.0)  # a rigid body's: kept
+    assert balanced_moments((1.0, 2.0, 6.0)) == (3.0, 3.0, 3.0)  # 1 + 2 < 6: their mean on every axis
+    assert not obeys_triangle((0.00025, 0.0005, 0.0075)) and obeys_triangle((1.0, 1.0, 2.0))
+    body = scene_body()
+    balanced = body.balanced()
+    assert balanced.structure_key() != body.structure_key()
+    for own, even in zip(body.links, balanced.links):
+        assert obeys_triangle(even.principal_inertia())
+        assert sum(even.principal_inertia()) == pytest.approx(sum(own.principal_inertia()), rel=1e-15)
+    solid = get_registry().build("morphology", "legged", {"legs": 4, "inertia": "box"}, prefix="morph").body(1.0)
+    assert solid.balanced() is solid  # solid boxes obey it: nothing to balance
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_each_engine_holds_the_moments_it_is_told(engine):
+    body = scene_body()
+    given = np.array([link.principal_inertia() for link in body.links])
+    balanced = np.array([link.principal_inertia() for link in body.balanced().links])
+    assert not np.allclose(given, balanced)  # the scenes' moments break the triangle inequality
+    for choice, want in (("auto", AUTO[engine]), ("given", "given"), ("balanced", "balanced")):
+        sim = build(engine, inertia=choice)
+        try:
+            got = sim.model_inertia(body)
+        finally:
+            sim.close()
+        assert np.allclose(got, given if want == "given" else balanced, rtol=1e-12, atol=0), (engine, choice)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("engine", ENGINES)
+def test_auto_is_the_engines_way_and_the_other_choice_walks_otherwise(engine):
+    """``auto`` steps as the named choice bit for bit (every earlier run's setting), the other
+    choice differently: the moments matter to the episode."""
+    body = scene_body()
+    k = np.arange(30)[:, None]
+    targets = 0.6 * np.sin(k + np.arange(body.n_controls)[None, :] * np.pi / 2)
+    ends = {}
+    for choice in ("auto", "given", "balanced"):
+        sim = build(engine, inertia=choice)
+        try:
+            ends[choice] = sim.simulate_batch(body, targets[None]).front_end
+        finally:
+            sim.close()
+    other = "given" if AUTO[engine] == "balanced" else "balanced"
+    assert np.array_equal(ends["auto"], ends[AUTO[engine]])
+    assert not np.allclose(ends["auto"], ends[other], atol=1e-4)
+
+
+def test_mujoco_export_refuses_moments_no_mjcf_can_carry():
+    if "mujoco" not in ENGINES:
+        pytest.skip("no MuJoCo backend")
+    sim = build("mujoco", inertia="given")
+    try:
+        with pytest.raises(ConfigError, match=r"^sim.inertia=given: .*export with sim.inertia=balanced$"):
+            sim.export(scene_body())
+        solid = get_registry().build("morphology", "legged", {"legs": 4, "inertia": "box"}, prefix="morph").body(1.0)
+        assert "<mujoco" in sim.export(solid)  # moments a rigid body can have: given is balanced
+    finally:
+        sim.close()
