@@ -20,8 +20,8 @@ Diagnostics, engine-neutral (mean over the replays unless said), from
 ``Simulator.trajectory`` (every link's box centre and orientation at the start and after each
 control step) and ``Simulator.probe_joint`` (one joint's position and effort every physics
 step): the body box's lowest corner, the root's largest tilt, the feet's slip, the servos'
-saturation (one probe run per controlled joint, on replay 0 only) and the growth joints'
-sag. An engine that is not registered or whose library does not load is skipped and named.
+saturation and tracking (one probe run per controlled joint, on replay 0 only) and the growth
+joints' sag. An engine that is not registered or whose library does not load is skipped and named.
 ``--preroll N`` replaces the preset's ``episode.preroll_steps`` (10: the physics steps at zero
 targets before the first control step, as the authors' episode starts) by N and writes a
 section of its own (``--preroll 0``: the episode of every result committed before the preset
@@ -49,6 +49,7 @@ ENGINES = ("mujoco", "pybullet", "dart", "ode")
 JITTER = 1e-3  # rad: every target + uniform(-JITTER, +JITTER)
 CONTACT_MM = 3.0  # a foot's lowest point within this height (mm) of the ground is in contact
 SATURATED = 0.99  # |effort| >= 0.99 x the joint's cap counts as saturated
+TRACKED = 0.5  # rad/s: the servo tracking diagnostic reads the steps that ask for more than this
 OVERRIDES = ("+experiment=paper", "growth=none")
 MORPH_ORDER = ("quadruped", "hexapod", "octopod")
 TARGET = 0.85  # the likeness asked of every engine: each gait >= 0.85 as far as V-REP did (mean of 5)
@@ -216,19 +217,35 @@ def growth_sag(body, traj) -> tuple[float, float]:
     return float(np.nanmean(s)), float(np.nanmax(s))
 
 
-def saturation(sim, body, targets: np.ndarray) -> float:
-    """The fraction of physics steps x controlled joints at which |effort| >= 0.99 x the cap
-    (one ``probe_joint`` run per controlled joint); NaN if the backend reports no efforts."""
+def saturation(sim, body, targets: np.ndarray, episode=None, servo_p: float | None = None) -> tuple[float, float]:
+    """(saturation, tracking) of the controlled joints' servos, one ``probe_joint`` run per joint.
+
+    *saturation*: the fraction of physics steps x joints at which |effort| >= 0.99 x the cap.
+    *tracking*: on the steps below the cap where the V-REP law asks for more than
+    ``TRACKED`` rad/s, the median of the velocity reached over the velocity asked,
+    v* = clip(servo_p (target - q) / dt, +-v_max) from the position before the step (1: a
+    velocity constraint met in one step, as ODE's motor); NaN without ``episode`` and
+    ``servo_p``. Both NaN if the backend reports no efforts.
+    """
     hits = steps = 0
-    for joint in body.controlled:
+    ratios = []
+    for a, joint in enumerate(body.controlled):
         try:
             probe = sim.probe_joint(body, joint.name, targets)
         except NotImplementedError:
-            return float("nan")
+            return float("nan"), float("nan")
         e = np.abs(np.asarray(probe.efforts, dtype=float))
         hits += int(np.sum(e >= SATURATED * joint.max_effort))
         steps += len(e)
-    return hits / steps if steps else float("nan")
+        if episode is not None and servo_p is not None:
+            q = np.asarray(probe.positions, dtype=float)
+            before = np.r_[0.0, q[:-1]]  # every controlled joint starts at 0
+            target = np.r_[np.zeros(episode.preroll_steps), np.repeat(targets[:, a], episode.substeps)][: len(q)]
+            asked = np.clip(servo_p * (target - before) / episode.physics_dt, -joint.max_velocity, joint.max_velocity)
+            free = (e < SATURATED * joint.max_effort) & (np.abs(asked) > TRACKED)
+            ratios.append((q - before)[free] / episode.physics_dt / asked[free])
+    tracking = float(np.median(np.concatenate(ratios))) if ratios and sum(map(len, ratios)) else float("nan")
+    return (hits / steps if steps else float("nan")), tracking
 
 
 # -- the measurement ------------------------------------------------------------------------
@@ -268,7 +285,7 @@ def measure_one(engine: str, gait: dict, folder: Path, replays: int, preroll: in
             # The trajectory's episode is the scored one: its head's end gives the same fitness.
             head = body.front_x0 + traj.front[-1, 0] - traj.front[0, 0]
             diag["traj_diff"].append(abs(head - fitness[r]))
-        sat = saturation(sim, body, batch[0])
+        sat, tracking = saturation(sim, body, batch[0], p.run.episode, getattr(p.configs["sim"], "servo_p", None))
     finally:
         sim.close()
     f = np.asarray(fitness, dtype=float)
@@ -280,7 +297,7 @@ def measure_one(engine: str, gait: dict, folder: Path, replays: int, preroll: in
         "preroll": int(p.run.episode.preroll_steps),
         **{k: float(np.nanmean(v)) for k, v in diag.items() if k not in ("sag_max", "traj_diff")},
         "sag_max": float(np.nanmax(diag["sag_max"])), "traj_diff": float(np.nanmax(diag["traj_diff"])),
-        "saturation": sat, "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
+        "saturation": sat, "tracking": tracking, "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
     }
 
 
@@ -330,13 +347,15 @@ def diagnostic_table(rows: list[dict]) -> list[str]:
     """Per engine and gait: the diagnostics (means over the replays; saturation of replay 0)."""
     lines = ["### Diagnostics", "",
              "| engine | gait | body's lowest corner (mm) | body centre mean / lowest (mm) | feet's lowest corner (mm) "
-             "| largest tilt (deg) | feet's slip (m) | servo saturation (replay 0) | growth sag mean / max (mm) | s |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| largest tilt (deg) | feet's slip (m) | servo saturation (replay 0) | servo tracking (replay 0) "
+             "| growth sag mean / max (mm) | s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         sat = "n/a" if np.isnan(r["saturation"]) else f"{r['saturation']:.1%}"
+        track = "n/a" if np.isnan(r["tracking"]) else f"{r['tracking']:.3f}"
         lines.append(f"| {r['engine']} | {r['morph']} | {r['lowest'] * 1000:.1f} | {r['centre'] * 1000:.0f} / "
                      f"{r['centre_low'] * 1000:.0f} | {r['foot'] * 1000:.1f} | "
-                     f"{r['tilt']:.1f} | {r['slip']:.3f} | {sat} | {r['sag'] * 1000:.2f} / {r['sag_max'] * 1000:.2f} "
+                     f"{r['tilt']:.1f} | {r['slip']:.3f} | {sat} | {track} | {r['sag'] * 1000:.2f} / {r['sag_max'] * 1000:.2f} "
                      f"| {r['wall_s']:.1f} |")
     return lines + [""]
 
@@ -387,6 +406,10 @@ def render(rows: list[dict], engines, skipped: dict, gaits, folder: Path, replay
         f"- *feet's slip*: summed over the feet, the horizontal distance a tibia's lowest corner moves from one "
         f"control step's sample to the next while it is within {CONTACT_MM:g} mm of the ground at both "
         "(sampled per control step, so slip within a step that comes back is not seen).",
+        f"- *servo tracking*: on the physics steps below the cap where the V-REP law asks a controlled joint for "
+        f"more than {TRACKED:g} rad/s, the median of the velocity it reached over the velocity asked, "
+        "v* = clip(servo_p (target - q) / dt, +-v_max) from its position before the step (`probe_joint`, replay 0): "
+        "1 is a velocity constraint met in one step, as ODE's motor meets it.",
         "- *servo saturation*: the fraction of physics steps x controlled joints at which the servo's "
         "|effort| is within 1 % of its cap (`probe_joint`, one run per controlled joint, on replay 0 only).",
         "- *growth sag*: setpoint minus measured extension of the prismatic growth joints, the measured one "

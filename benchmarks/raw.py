@@ -2,7 +2,8 @@
 
 Every raw loop runs the same episodes as the framework (the same targets [P, K, A], several
 controllers) on the model the backend compiled, with only the engine calls an episode needs:
-reset, set the servo targets once per control step, step ``substeps`` times. For the
+reset, step the episode's preroll at zero targets (``episode.preroll_steps``, none by default),
+set the servo targets once per control step, step ``substeps`` times. For the
 engine's own 2-process scaling, :func:`parallel` runs the same raw loop in two spawned
 processes at once (started together behind a barrier).
 
@@ -29,11 +30,13 @@ def mujoco_python(sim, body: Body, targets: np.ndarray) -> None:
     c = sim.compiled(body)
     m = c.model
     d = mujoco.MjData(m)
-    a, sub = targets.shape[2], sim.episode.substeps
+    a, sub, pre = targets.shape[2], sim.episode.substeps, sim.episode.preroll_steps
     for rows in targets:
         mujoco.mj_resetData(m, d)
         d.qpos[:] = c.initial_qpos
         d.ctrl[:] = c.initial_ctrl
+        if pre:
+            mujoco.mj_step(m, d, nstep=pre)
         for target in rows:
             d.ctrl[:a] = target
             mujoco.mj_step(m, d, nstep=sub)
@@ -63,6 +66,8 @@ def mujoco_rollout(sim, body: Body, targets: np.ndarray, threads: int, pool=None
     ctrl[:, :, :a] = targets
     ctrl[:, :, a:] = c.initial_ctrl[a:]
     ctrl = np.repeat(ctrl, sim.episode.substeps, axis=1)
+    if sim.episode.preroll_steps:  # the preroll's steps first: controlled targets 0, growth held
+        ctrl = np.concatenate([np.broadcast_to(c.initial_ctrl, (p, sim.episode.preroll_steps, m.nu)), ctrl], axis=1)
 
     def run(pool) -> np.ndarray:
         """The rollout on ``pool``; the final qpos of every episode."""
@@ -90,12 +95,13 @@ def pybullet_loop(sim, body: Body, targets: np.ndarray) -> None:
                                         targetVelocities=[0.0] * g, forces=m.growth_effort,
                                         positionGains=[sim._kp_pri] * g, velocityGains=[vgain] * g,
                                         physicsClientId=cid)
-        for target in rows:
-            p.setJointMotorControlArray(m.uid, m.control, p.POSITION_CONTROL, targetPositions=target.tolist(),
+        for target in [None] * bool(sim.episode.preroll_steps) + list(rows):
+            p.setJointMotorControlArray(m.uid, m.control, p.POSITION_CONTROL,
+                                        targetPositions=[0.0] * n if target is None else target.tolist(),
                                         targetVelocities=[0.0] * n, forces=m.control_effort,
                                         positionGains=[sim._kp_rev] * n, velocityGains=[vgain] * n,
                                         physicsClientId=cid)
-            for _ in range(sub):
+            for _ in range(sim.episode.preroll_steps if target is None else sub):
                 p.stepSimulation(physicsClientId=cid)
 
 
@@ -115,9 +121,9 @@ def dart_loop(sim, body: Body, targets: np.ndarray) -> None:
         sim._reset(cb)
         setpoint = cb.q0.copy()
         q = robot.getPositions()
-        for target in rows:
-            setpoint[cb.control_dofs] = target
-            for _ in range(sub):
+        for target in [None] * bool(sim.episode.preroll_steps) + list(rows):
+            setpoint[cb.control_dofs] = 0.0 if target is None else target
+            for _ in range(sim.episode.preroll_steps if target is None else sub):
                 robot.setCommands(gain * (setpoint - q))
                 world.step(False)
                 q = robot.getPositions()

@@ -27,6 +27,31 @@ FILE = "checkpoint.json"
 IGNORED_KEYS = ("progress", "resume", "generations", "record")
 
 
+# Keys a preset set later than a run may have been made (``+experiment=paper``: the authors'
+# preroll, the scenes' moments as given), with the value a run without the key had. Composing a
+# run again from its saved overrides would give it the preset's new value; :func:`own_values`
+# gives the overrides that keep the run's own (replay and resume use them).
+EARLIER_VALUES = {"episode.preroll_steps": 0, "sim.inertia": "auto"}
+
+
+def own_values(run_dir: Path) -> dict[str, Any]:
+    """The run's own value of each :data:`EARLIER_VALUES` key, from its ``.hydra/config.yaml``
+    (the earlier value where the key is absent); {} if that file is unreadable."""
+    import yaml
+
+    try:
+        saved = yaml.safe_load((Path(run_dir) / ".hydra" / "config.yaml").read_text()) or {}
+    except (OSError, ValueError):
+        return {}
+    out = {}
+    for key, earlier in EARLIER_VALUES.items():
+        node: Any = saved
+        for part in key.split("."):
+            node = node.get(part, earlier) if isinstance(node, dict) else earlier
+        out[key] = node
+    return out
+
+
 def fingerprint(config: dict) -> str:
     """A hash of the config parts that decide the results."""
     data = {k: v for k, v in config.items() if k not in IGNORED_KEYS and k != "hydra"}
@@ -34,9 +59,12 @@ def fingerprint(config: dict) -> str:
     # group): the same results, so the same fingerprint, and such runs still resume.
     if data.get("development") == {"name": "schedule"}:
         del data["development"]
-    # Likewise an episode without a preroll, named or not.
+    # Likewise an episode without a preroll, named or not, and a backend that takes the links'
+    # moments its own way (sim.inertia=auto), named or not.
     if isinstance(data.get("episode"), dict) and data["episode"].get("preroll_steps", 0) == 0:
         data["episode"] = {k: v for k, v in data["episode"].items() if k != "preroll_steps"}
+    if isinstance(data.get("sim"), dict) and data["sim"].get("inertia", "auto") == "auto":
+        data["sim"] = {k: v for k, v in data["sim"].items() if k != "inertia"}
     # Nor do a learner's development_* keys (how it mutates development genes) decide anything
     # under the paper's development, which has no genes: left out there, so that runs made
     # before the learners had those keys keep their fingerprint.

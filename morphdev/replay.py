@@ -33,15 +33,26 @@ from .config import ConfigError
 
 
 def compose_run_config(run_dir: Path, overrides: list[str]):
-    """The run's composed config with its saved overrides, then ``overrides`` on top."""
+    """The run's composed config with its saved overrides, then ``overrides`` on top.
+
+    A key a preset set after the run was made (``checkpoint.EARLIER_VALUES``) keeps the run's
+    own value, unless ``overrides`` set it: the replay is the run's episode.
+    """
     import yaml
+    from omegaconf import OmegaConf
+
+    from .checkpoint import own_values
 
     saved = run_dir / ".hydra" / "overrides.yaml"
     try:
         previous = yaml.safe_load(saved.read_text()) or []
     except (OSError, ValueError) as err:
         fail(f"{run_dir}: cannot read {saved} ({type(err).__name__}); is it a morphdev run directory?")
-    return compose_config([*previous, *overrides])
+    cfg = compose_config([*previous, *overrides])
+    given = {o.lstrip("+~").split("=", 1)[0] for o in overrides}
+    pins = [f"{k}={v}" for k, v in own_values(run_dir).items()
+            if k not in given and OmegaConf.select(cfg, k) is not None and OmegaConf.select(cfg, k) != v]
+    return compose_config([*previous, *pins, *overrides]) if pins else cfg
 
 
 def compose_config(overrides: list[str]):

@@ -45,7 +45,20 @@ def resume_overrides(argv: list[str]) -> list[str]:
         fail(f"resume={path}: {saved} is not a list of overrides")
     rest = [a for a in argv if not a.startswith("resume=")]
     overrides = [o for o in overrides if not o.startswith("hydra.run.dir=")]
-    return [*overrides, *rest, f"hydra.run.dir={run_dir.resolve()}"]
+    return [*overrides, *own_preset_values(run_dir, overrides, rest), *rest, f"hydra.run.dir={run_dir.resolve()}"]
+
+
+def own_preset_values(run_dir: Path, saved: list[str], rest: list[str]) -> list[str]:
+    """Overrides that keep a preset run's own value of each key the preset set later
+    (``checkpoint.EARLIER_VALUES``): its saved overrides alone would give it the preset's new
+    value, another config than its checkpoint's. None for a run without a preset, nor for a key
+    given on the command line."""
+    from .checkpoint import own_values
+
+    if not any(o.lstrip("+").startswith("experiment=") for o in saved):
+        return []
+    given = {o.lstrip("+~").split("=", 1)[0] for o in rest}
+    return [f"{k}={v}" for k, v in own_values(run_dir).items() if k not in given]
 
 
 def _raw(cfg, node: str) -> str:

@@ -74,7 +74,7 @@ def test_gaits_benchmark_smoke_writes_its_section(tmp_path):
                    "| engine | quadruped | mean ratio | every gait >= 0.85 |",
                    "| engine | gait | body's lowest corner (mm) | body centre mean / lowest (mm) "
                    "| feet's lowest corner (mm) | largest tilt (deg) | feet's slip (m) | servo saturation (replay 0) "
-                   "| growth sag mean / max (mm) | s |"):
+                   "| servo tracking (replay 0) | growth sag mean / max (mm) | s |"):
         assert header in text, header
     rows = [line for line in text.splitlines() if line.startswith("| mujoco |")]
     assert len(rows) == 3  # the gait's row, the engine's ratios, the diagnostics

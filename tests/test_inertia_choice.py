@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from morphdev.body import balanced_moments, obeys_triangle
+from morphdev.checkpoint import fingerprint
 from morphdev.config import ConfigError
 from morphdev.plugins import get_registry
 
@@ -85,3 +86,37 @@ def test_mujoco_export_refuses_moments_no_mjcf_can_carry():
         assert "<mujoco" in sim.export(solid)  # moments a rigid body can have: given is balanced
     finally:
         sim.close()
+
+
+def test_auto_keeps_every_fingerprint():
+    """A run made before backends had the key resumes: auto, named or not, is the same run."""
+    old = {"sim": {"name": "mujoco", "servo": "vrep"}, "seed": 0}
+    assert fingerprint(old) == fingerprint({"sim": {"name": "mujoco", "servo": "vrep", "inertia": "auto"}, "seed": 0})
+    assert fingerprint(old) != fingerprint({"sim": {"name": "mujoco", "servo": "vrep", "inertia": "given"}, "seed": 0})
+
+
+def old_paper_run(tmp_path, episode: dict, sim: dict):
+    """A run directory as ``+experiment=paper`` wrote it before the preset had its later keys."""
+    import yaml
+
+    run = tmp_path / "run"
+    (run / ".hydra").mkdir(parents=True)
+    (run / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump(["+experiment=paper", "morph=quadruped"]))
+    (run / ".hydra" / "config.yaml").write_text(yaml.safe_dump({"episode": episode, "sim": sim}))
+    return run
+
+
+def test_replay_and_resume_keep_an_earlier_paper_runs_own_episode(tmp_path):
+    from morphdev.replay import compose_run_config
+    from morphdev.resume import own_preset_values
+
+    run = old_paper_run(tmp_path, {"control_steps": 30}, {"name": "mujoco", "servo": "vrep"})
+    cfg = compose_run_config(run, [])
+    assert cfg.episode.preroll_steps == 0 and cfg.sim.inertia == "auto"  # the run's own, not the preset's
+    assert compose_run_config(run, ["sim.inertia=given"]).sim.inertia == "given"  # unless asked for
+    assert own_preset_values(run, ["+experiment=paper"], []) == ["episode.preroll_steps=0", "sim.inertia=auto"]
+    assert own_preset_values(run, ["+experiment=paper"], ["episode.preroll_steps=10"]) == ["sim.inertia=auto"]
+    assert own_preset_values(run, ["morph=quadruped"], []) == []  # no preset: its overrides compose it
+    new = old_paper_run(tmp_path / "new", {"preroll_steps": 10}, {"name": "mujoco", "inertia": "given"})
+    assert compose_run_config(new, []).episode.preroll_steps == 10
+    assert own_preset_values(new, ["+experiment=paper"], []) == ["episode.preroll_steps=10", "sim.inertia=given"]
