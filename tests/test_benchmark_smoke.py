@@ -82,3 +82,42 @@ def test_gaits_benchmark_smoke_writes_its_section(tmp_path):
     assert cells[1] == "walk.csv (quadruped)" and cells[2] == "1.000"
     low, high = (float(x) for x in cells[5].split(" .. "))
     assert low <= float(cells[3]) <= high  # the mean lies within the replays' range
+
+
+def test_likeness_cost_benchmark_times_each_setting(tmp_path):
+    """MuJoCo, one random controller per robot, one repeat: the three variants of the preset."""
+    out = tmp_path / "results.md"
+    out.write_text("# Benchmark results\n")
+    proc = subprocess.run(
+        [sys.executable, "-m", "benchmarks.likeness_cost", "--engines", "mujoco", "--episodes", "1", "--repeats", "1",
+         "--out", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    text = out.read_text()
+    assert "<!-- likeness-cost-benchmark -->" in text and "<!-- /likeness-cost-benchmark -->" in text
+    rows = [line.split(" | ") for line in text.splitlines() if line.startswith("| mujoco |")]
+    assert [r[1] for r in rows] == ["quadruped", "hexapod", "octopod"]
+    for r in rows:
+        before, given, now = float(r[2]), float(r[3]), float(r[5])
+        assert min(before, given, now) > 0
+        assert float(r[4]) == pytest.approx(given / before, abs=0.006)
+
+
+def test_gaits_benchmark_runs_the_presets_episode_unless_told():
+    """No --preroll: the preset's own preroll (no override; the main section); --preroll 0 is
+    its own section; --set gives one engine's sim key and refuses anything else in one line."""
+    import argparse
+
+    from benchmarks import gaits
+    from morphdev.replay import compose_config
+
+    assert gaits.overrides_for("quadruped", "mujoco") == ["+experiment=paper", "growth=none", "morph=quadruped",
+                                                         "sim=mujoco"]
+    assert compose_config(gaits.overrides_for("quadruped", "mujoco")).episode.preroll_steps == 10
+    assert gaits.overrides_for("quadruped", "ode", 0, {"ode": {"seed": "3"}, "dart": {"x": "1"}})[-2:] == [
+        "episode.preroll_steps=0", "sim.seed=3"]
+    assert gaits.markers(None) == (gaits.BEGIN, gaits.END) and gaits.markers(0) != gaits.markers(None)
+    parser = argparse.ArgumentParser()
+    assert gaits.parse_sets(["ode.seed=3", "ode.solver=step"], parser) == {"ode": {"seed": "3", "solver": "step"}}
+    with pytest.raises(SystemExit):
+        gaits.parse_sets(["seed=3"], parser)

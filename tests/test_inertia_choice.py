@@ -120,3 +120,17 @@ def test_replay_and_resume_keep_an_earlier_paper_runs_own_episode(tmp_path):
     new = old_paper_run(tmp_path / "new", {"preroll_steps": 10}, {"name": "mujoco", "inertia": "given"})
     assert compose_run_config(new, []).episode.preroll_steps == 10
     assert own_preset_values(new, ["+experiment=paper"], []) == ["episode.preroll_steps=10", "sim.inertia=given"]
+
+
+@pytest.mark.slow
+def test_export_of_the_paper_preset_says_in_one_line_what_to_do(tmp_path):
+    from tests.conftest import run_cli
+
+    r = run_cli("+experiment=paper", "--out", str(tmp_path / "q.xml"), cwd=tmp_path, module="morphdev.export")
+    assert r.returncode == 2 and not (tmp_path / "q.xml").exists()
+    assert r.stderr.strip() == ("morphdev: error: sim.inertia=given: the links' moments break the triangle "
+                                "inequality, which MuJoCo's compiler refuses, so no MJCF file can carry them; "
+                                "export with sim.inertia=balanced")
+    r = run_cli("+experiment=paper", "sim.inertia=balanced", "--out", str(tmp_path / "q.xml"), cwd=tmp_path,
+                module="morphdev.export")
+    assert r.returncode == 0 and (tmp_path / "q.xml").exists()
