@@ -294,7 +294,7 @@ def measure_one(engine: str, gait: dict, folder: Path, replays: int, preroll: in
         "fitness": f.tolist(), "mean": float(f.mean()), "std": float(f.std(ddof=1)) if len(f) > 1 else 0.0,
         "min": float(f.min()), "max": float(f.max()), "ratio": float(f.mean() / gait["vrep"]),
         "unstable": int(np.sum(unstable)), "start_height": float(body.start_height),
-        "preroll": int(p.run.episode.preroll_steps),
+        "preroll": int(p.run.episode.preroll_steps), "inertia": str(getattr(p.configs["sim"], "inertia", "-")),
         **{k: float(np.nanmean(v)) for k, v in diag.items() if k not in ("sag_max", "traj_diff")},
         "sag_max": float(np.nanmax(diag["sag_max"])), "traj_diff": float(np.nanmax(diag["traj_diff"])),
         "saturation": sat, "tracking": tracking, "wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
@@ -377,11 +377,14 @@ def render(rows: list[dict], engines, skipped: dict, gaits, folder: Path, replay
                    "physics step, as every result committed before the preset had the authors' preroll ran")
     label = "" if preroll is None else f", `episode.preroll_steps={preroll}`"
     settings = [f"{e}.{k}={v}" for e, keys in (sets or {}).items() for k, v in keys.items()]
+    inertia = sorted({r["inertia"] for r in rows})
+    model = (f"; the links' moments `sim.inertia={inertia[0]}` on every engine (the scenes' own, as ODE steps them)"
+             if inertia == ["given"] else f"; `sim.inertia` {' / '.join(inertia)}" if inertia else "")
     starts = " / ".join(sorted({f"{r['start_height'] * 1000:.0f}" for r in rows})) or "?"
     lines = [begin, f"## Likeness to V-REP: the authors' evolved gaits on every engine{label}", "",
              f"Command: `{command}` ({len(gaits)} gaits of `{shown(folder)}`, {replays} replays each). Each gait "
              f"runs `{' '.join(OVERRIDES)} morph=<its robot> sim=<engine>` (the grown body) as "
-             f"`python -m morphdev.replay --targets` runs it, {episode}. Every target + uniform(-1, +1) mrad, "
+             f"`python -m morphdev.replay --targets` runs it, {episode}{model}. Every target + uniform(-1, +1) mrad, "
              "replay i seeded i (the same jitter on every engine). **Replays are chaotic**: a 1 mrad change of "
              "the targets can move the end point by a third of the distance, so only the mean, the sample std "
              "and the range of the replays are reported, never one replay. Load average before / after: "

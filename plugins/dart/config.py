@@ -34,11 +34,15 @@ class DartConfig:
     servo_p: float = bounded(
         0.1, gt=0.0, le=1.0, help="servo=vrep: V-REP's P, the fraction of the error commanded per physics step",
     )
+    # DART steps the scenes' moments as they are; balanced gives them as MuJoCo's compiler would.
+    inertia: str = bounded(
+        "auto", choices=INERTIA_CHOICES,
+        help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean "
+             "(MuJoCo's compiler rule)",
+    )
     servo_gain: float = bounded(
         20.0, gt=0.0, help="servo=pd: revolute servo, commanded velocity per unit of position error (1/s)",
     )
-    # DART steps the scenes' moments as they are; balanced gives them as MuJoCo's compiler would.
-    inertia: str = bounded("auto", choices=INERTIA_CHOICES, help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean (MuJoCo's compiler rule)")
     growth_gain: float = bounded(
         20.0, gt=0.0, help="servo=pd: prismatic (growth) servo, commanded velocity per metre of error (1/s)",
     )

@@ -39,7 +39,7 @@ class MujocoConfig:
     # Moments that break the triangle inequality (the authors' scenes'): MuJoCo's compiler
     # refuses them, so auto/balanced give such a link their mean on every axis
     # (compiler.balanceinertia); given writes the body's own into the compiled model, which
-    # MuJoCo's runtime steps as ODE, pybullet and DART do (docs/backends.md, "Inertia").
+    # MuJoCo's runtime steps as ODE, pybullet and DART do (docs/backends.md, "How the body is compiled").
     inertia: str = bounded(
         "auto", choices=INERTIA_CHOICES,
         help="moments breaking the triangle inequality: auto/balanced: their mean (the compiler's); given: as the body gives them")

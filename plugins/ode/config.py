@@ -46,7 +46,11 @@ class OdeConfig:
     )
     # ODE steps the scenes' moments as they are; balanced gives them as MuJoCo's compiler
     # would (each offending link their mean), to measure what that costs on the authors' engine.
-    inertia: str = bounded("auto", choices=INERTIA_CHOICES, help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean (MuJoCo's compiler rule)")
+    inertia: str = bounded(
+        "auto", choices=INERTIA_CHOICES,
+        help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean "
+             "(MuJoCo's compiler rule)",
+    )
     max_angular_speed: float = bounded(
         0.0, ge=0.0,
         help="dWorldSetMaxAngularSpeed (rad/s) on every link; 0: none (CoppeliaSim's ODE plugin sets 200)",

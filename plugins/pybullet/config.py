@@ -43,7 +43,11 @@ class PybulletConfig:
     )
     # pybullet steps the scenes' moments as they are (set after loading, as the importer would
     # zero them); balanced gives them as MuJoCo's compiler would.
-    inertia: str = bounded("auto", choices=INERTIA_CHOICES, help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean (MuJoCo's compiler rule)")
+    inertia: str = bounded(
+        "auto", choices=INERTIA_CHOICES,
+        help="moments breaking the triangle inequality: auto/given: as the body gives them; balanced: their mean "
+             "(MuJoCo's compiler rule)",
+    )
     ground_friction: float = bounded(
         1.0, ge=0.0, help="ground lateral friction; pybullet multiplies it with the robot's"
     )
