@@ -192,7 +192,8 @@ def test_the_mlflow_ui_serves_the_sweeps_run(ml_sweep):
     server = subprocess.Popen(
         [sys.executable, "-m", "mlflow", "ui", "--backend-store-uri", f"sqlite:///{ml_sweep / 'mlruns' / 'mlflow.db'}",
          "--host", "127.0.0.1", "--port", str(port), "--workers", "1"],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+        # its artifacts (uploaded over HTTP below) go to ./mlartifacts of where it runs: the test's folder
+        cwd=ml_sweep.parent, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     base = f"http://127.0.0.1:{port}"
     try:
         deadline = time.monotonic() + 180
