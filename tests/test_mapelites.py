@@ -240,6 +240,33 @@ def test_replay_a_cell_and_draw_the_heatmaps(tmp_path):
     assert all((run / name).stat().st_size > 10_000 for name in drawn)
 
 
+@pytest.mark.slow
+def test_rescore_places_every_elite_again_on_the_grown_body(tmp_path):
+    """Without growth the rescored archive is the stored one, bit for bit; with growth the elites
+    scored on shorter legs are counted, and the numbers land in rescored.json and one CSV."""
+    import json
+
+    fixed, grown = tmp_path / "fixed", tmp_path / "grown"
+    for run, until in ((fixed, 0), (grown, 2)):
+        out = run_cli("learner=mapelites", *SMALL, f"growth.until={until}", "record=false", f"hydra.run.dir={run}",
+                      cwd=tmp_path)
+        assert out.returncode == 0, out.stderr
+    r = run_cli(str(tmp_path), "--out", str(tmp_path / "rescored.csv"), cwd=tmp_path,
+                module="morphdev_plugins.mapelites.rescore")
+    assert r.returncode == 0, r.stderr
+    same = json.loads((fixed / "rescored.json").read_text())
+    assert same["qd_score_after"] == same["qd_score_before"] and same["best_after"] == same["best_before"]
+    assert same["elites_after"] == same["elites_before"] and same["moved_cell"] == 0 and same["scored_elsewhere"] == 0
+    data, moved = archive(grown), json.loads((grown / "rescored.json").read_text())
+    assert moved["scored_elsewhere"] == pytest.approx(np.mean(data["stage"] != 1.0)) and moved["scored_elsewhere"] > 0
+    assert 0 < moved["elites_after"] <= moved["elites_before"] == len(data["cell"])
+    assert moved["coverage_after"] == pytest.approx(moved["elites_after"] / 625)
+    with open(tmp_path / "rescored.csv", newline="") as fh:
+        assert sorted(row["run"] for row in csv.DictReader(fh)) == [str(fixed), str(grown)]
+    r = run_cli(str(tmp_path / "nothing"), cwd=tmp_path, module="morphdev_plugins.mapelites.rescore")
+    assert r.returncode == 2 and "no MAP-Elites run" in r.stderr and len(r.stderr.splitlines()) == 1
+
+
 def test_bad_settings_are_one_line(tmp_path):
     from morphdev.experiment import plan
     from morphdev.replay import compose_config
