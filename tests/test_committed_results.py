@@ -1,4 +1,5 @@
 """The committed study report regenerates from its committed CSV (docs/results/)."""
+import shlex
 from pathlib import Path
 
 import pytest
@@ -14,9 +15,12 @@ STUDIES = sorted(p.parent for p in RESULTS.glob("*/runs.csv"))
 def analyzer_args(study: Path) -> list[str]:
     """How the study was analyzed: the paper's analyzer, or the conditions analyzer (its
     report's title says so) with the study's robustness table."""
-    if not (study / "report.md").read_text().startswith("# Development conditions"):
+    report = (study / "report.md").read_text()
+    if not report.startswith("# Development conditions"):
         return []
-    extra = ["--analyzer", "conditions"]
+    # the report's own line to regenerate it: its --analyzer and --set options
+    line = next(x for x in report.splitlines() if x.startswith("`python -m morphdev.analyze <this folder>/runs.csv"))
+    extra = shlex.split(line.strip("`.").split("runs.csv", 1)[1].split("--out")[0])
     if (study / "robustness.csv").exists():
         extra += ["--set", f"robustness={study / 'robustness.csv'}"]
     return extra

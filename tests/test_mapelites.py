@@ -263,6 +263,11 @@ def test_rescore_places_every_elite_again_on_the_grown_body(tmp_path):
     assert moved["coverage_after"] == pytest.approx(moved["elites_after"] / 625)
     with open(tmp_path / "rescored.csv", newline="") as fh:
         assert sorted(row["run"] for row in csv.DictReader(fh)) == [str(fixed), str(grown)]
+    with open(tmp_path / "rescored_compared.csv", newline="") as fh:
+        compared = {row["value"]: row for row in csv.DictReader(fh)}
+    assert compared["qd_score_after"]["growth.until"] == "2" and compared["qd_score_after"]["against"] == "0"
+    assert float(compared["qd_score_after"]["median"]) == pytest.approx(moved["qd_score_after"])
+    assert float(compared["qd_score_after"]["median_against"]) == pytest.approx(same["qd_score_after"])
     r = run_cli(str(tmp_path / "nothing"), cwd=tmp_path, module="morphdev_plugins.mapelites.rescore")
     assert r.returncode == 2 and "no MAP-Elites run" in r.stderr and len(r.stderr.splitlines()) == 1
 

@@ -269,6 +269,26 @@ def _num(x) -> str:
     return "" if x is None or (isinstance(x, float) and math.isnan(x)) else (f"{x:.4g}" if isinstance(x, float) else str(x))
 
 
+def _settings_args(cfg: ConditionsConfig) -> str:
+    """The ``--set`` options of the comparison's settings that are not their defaults (what the
+    report's line to regenerate it needs besides the CSVs), in double quotes for a shell; ''
+    for none. Condition names are written as quoted strings (``baseline=''``: none)."""
+    default = ConditionsConfig()
+    args = []
+    for key in ("reference", "baseline"):
+        if getattr(cfg, key) != getattr(default, key):
+            args.append(f"{key}='{getattr(cfg, key)}'")
+    if cfg.fitness != default.fitness:
+        args.append(f"fitness={cfg.fitness}")
+    if list(cfg.columns):
+        args.append(f"columns=[{','.join(cfg.columns)}]")
+    for a in args:
+        if any(c in a for c in ('"', "$", "`", "\\")):
+            raise ConfigError(f"analyzer setting {a}: a name with quotes, $ or backslashes cannot be written "
+                              "into the report's command")
+    return "".join(f' --set "{a}"' for a in args)
+
+
 def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys, extra=None, setup=None) -> str:
     from .development import report_lines
     from .report import seeds_line, setup_lines
@@ -277,7 +297,8 @@ def _report(runs, groups, rows, dev_rows, figures, cfg, morph, keys, extra=None,
     left_out = [r for r in runs if not r.complete]
     lines = ["# Development conditions: analysis", "",
              "Written by `python -m morphdev.analyze --analyzer conditions`. Regenerate from this folder's CSVs with",
-             "`python -m morphdev.analyze <this folder>/runs.csv --analyzer conditions --out <this folder>`.", "",
+             f"`python -m morphdev.analyze <this folder>/runs.csv --analyzer conditions{_settings_args(cfg)} "
+             "--out <this folder>`.", "",
              "## Design", "", f"- morphology: {morph}", f"- conditions (by {', '.join(keys) or 'growth.until'}):"]
     for name, rs in groups.items():
         role = " (reference)" if name == cfg.reference else (" (baseline)" if name == cfg.baseline else "")

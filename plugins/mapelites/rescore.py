@@ -12,7 +12,10 @@ the rescored archive is the stored one (the test checks it).
 
 writes ``rescored.json`` into each run (the QD score, coverage, elites and best objective
 before and after, and the fraction of elites scored on another body) and prints one line per
-run; ``--out`` gathers the runs' numbers, with their folder, in one CSV.
+run; ``--out`` gathers the runs' numbers, with their folder, in one CSV, and with runs of more
+than one value of ``--by`` (default ``growth.until``) each value's medians are compared with
+the first's (two-sided Mann-Whitney U, scipy; A12 > 0.5: the larger), printed and written
+beside it (``<out>`` with ``_compared`` before its suffix).
 """
 from __future__ import annotations
 
@@ -40,7 +43,7 @@ def runs_under(paths: list[Path]) -> list[Path]:
     return found
 
 
-def rescore(run_dir: Path, stage: float = 1.0, overrides: list[str] | None = None) -> dict:
+def rescore(run_dir: Path, stage: float = 1.0, overrides: list[str] | None = None, by: str = "growth.until") -> dict:
     """Every elite of ``run_dir``'s archive simulated again on the body at ``stage``, placed in a
     fresh archive of the same layout; the archive's numbers before (as stored) and after."""
     from morphdev.config import ConfigError
@@ -55,7 +58,10 @@ def rescore(run_dir: Path, stage: float = 1.0, overrides: list[str] | None = Non
     data = read_archive(run_dir / ARCHIVE_FILE)
     if "params" not in data or not len(data["cell"]):
         raise ConfigError(f"{run_dir / ARCHIVE_FILE}: no elites with their parameters to score again")
-    p = plan(compose_run_config(run_dir, list(overrides or [])))
+    from omegaconf import OmegaConf
+
+    cfg = compose_run_config(run_dir, list(overrides or []))
+    p = plan(cfg)
     registry = get_registry()
     morphology = registry.entry("morphology", p.names["morph"]).factory(p.configs["morph"])
     development = build_development(p, morphology, FixedStage(stage))
@@ -90,7 +96,7 @@ def rescore(run_dir: Path, stage: float = 1.0, overrides: list[str] | None = Non
     cells = int(np.prod(data["bins"])) if "bins" in data else int(len(data["centroids"]))
     moved = int(np.sum(np.asarray(archive.index_of(measures)) != np.asarray(data["cell"])))
     return {
-        "run": str(run_dir), "stage": float(stage), "sim": p.names["sim"], "cells": cells,
+        "run": str(run_dir), by: OmegaConf.select(cfg, by), "stage": float(stage), "sim": p.names["sim"], "cells": cells,
         "elites_before": int(len(data["cell"])), "elites_after": int(after.num_elites),
         "qd_score_before": before_qd, "qd_score_after": float(after.qd_score),
         "coverage_before": len(data["cell"]) / cells, "coverage_after": float(after.coverage),
@@ -110,6 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("dirs", nargs="+", type=Path, help="MAP-Elites run directories, or sweeps holding them")
     parser.add_argument("--stage", type=float, default=1.0, help="the body's stage to score on (default 1: grown)")
     parser.add_argument("--out", type=Path, help="a CSV of every run's numbers")
+    parser.add_argument("--by", default="growth.until", help="the config key that tells the conditions apart")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="a config override on top of each run's own, e.g. --set sim=dart (repeatable)")
     args = parser.parse_args(argv)
@@ -122,7 +129,7 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for run in runs:
         try:
-            row = rescore(run, args.stage, overrides)
+            row = rescore(run, args.stage, overrides, args.by)
         except ConfigError as err:
             fail(str(err))
         (run / OUTPUT).write_text(json.dumps(row, indent=2) + "\n")
@@ -137,7 +144,43 @@ def main(argv: list[str] | None = None) -> int:
             writer.writeheader()
             writer.writerows(rows)
         print(f"rescore: wrote {args.out}")
+        compared = compare(rows, args.by)
+        if compared:
+            path = args.out.with_name(f"{args.out.stem}_compared{args.out.suffix}")
+            with open(path, "w", newline="") as fh:
+                writer = csv.DictWriter(fh, fieldnames=list(compared[0]))
+                writer.writeheader()
+                writer.writerows(compared)
+            for c in compared:
+                print(f"{args.by}={c[args.by]} vs {c['against']}: {c['value']} median {c['median']:.4g} vs "
+                      f"{c['median_against']:.4g}, U = {c['u']:g}, p = {c['p']:.3g}, A12 = {c['a12']:.2f}")
+            print(f"rescore: wrote {path}")
     return 0
+
+
+COMPARED = ("qd_score_after", "coverage_after", "best_after", "qd_score_before", "coverage_before", "best_before")
+
+
+def compare(rows: list[dict], by: str) -> list[dict]:
+    """Each value of ``by`` after the first (in order of appearance, sorted) against the first, for
+    every number of :data:`COMPARED`: medians, Mann-Whitney U, two-sided p, A12; [] for one value."""
+    from scipy.stats import mannwhitneyu
+
+    values = sorted({r[by] for r in rows}, key=lambda v: (str(type(v)), v))
+    if len(values) < 2:
+        return []
+    first = [r for r in rows if r[by] == values[0]]
+    out = []
+    for value in values[1:]:
+        group = [r for r in rows if r[by] == value]
+        for key in COMPARED:
+            a, b = [float(r[key]) for r in group], [float(r[key]) for r in first]
+            test = mannwhitneyu(a, b, alternative="two-sided")
+            out.append({by: value, "against": values[0], "value": key, "n": len(a), "n_against": len(b),
+                        "median": float(np.median(a)), "median_against": float(np.median(b)),
+                        "u": float(test.statistic), "p": float(test.pvalue),
+                        "a12": float(test.statistic) / (len(a) * len(b))})
+    return out
 
 
 if __name__ == "__main__":
