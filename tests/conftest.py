@@ -84,3 +84,28 @@ def check_species_columns(rows: list[dict], modifier: float, floor: float, low: 
         step = modifier if prev["species"] > high else -modifier if prev["species"] < low else 0.0
         assert cur["compat_threshold"] == pytest.approx(max(prev["compat_threshold"] + step, floor), abs=1e-12)
         assert cur["species"] >= prev["species"] - prev["species_removed"]
+
+
+def install_plugin(tmp_path_factory, folder: str):
+    """pip-install the plugin in ``plugins/<folder>`` the way a user installs one, into a
+    temporary target directory; yields that directory (for PYTHONPATH: :func:`with_plugin`), so
+    the test venv stays as it was. Built from a copy: setuptools writes build/ and *.egg-info
+    next to the sources."""
+    import shutil
+    import subprocess
+    import sys
+
+    tmp = tmp_path_factory.mktemp(folder)
+    src, target = tmp / "src", tmp / "site"
+    shutil.copytree(ROOT / "plugins" / folder, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", "--no-compile",
+                    "--target", str(target), str(src)], check=True, capture_output=True, text=True, timeout=120)
+    yield str(target)
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+def with_plugin(path: str) -> dict:
+    """The environment that puts an installed plugin's directory first on PYTHONPATH."""
+    import os
+
+    return {"PYTHONPATH": os.pathsep.join(p for p in (path, os.environ.get("PYTHONPATH")) if p)}

@@ -9,39 +9,21 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import re
-import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tests.conftest import ROOT, run_cli
+from tests.conftest import ROOT, install_plugin, run_cli, with_plugin
 
 SOURCE = ROOT / "plugins" / "example-thirdparty"
 
 
 @pytest.fixture(scope="module")
 def spider_path(tmp_path_factory) -> str:
-    """pip-install the plugin into a temporary directory; return it (for PYTHONPATH)."""
-    tmp = tmp_path_factory.mktemp("thirdparty")
-    src, target = tmp / "src", tmp / "site"
-    # Build from a copy: setuptools writes build/ and *.egg-info next to the sources.
-    shutil.copytree(SOURCE, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
-    subprocess.run(
-        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", "--no-compile",
-         "--target", str(target), str(src)],
-        check=True, capture_output=True, text=True, timeout=120,
-    )
-    yield str(target)
-    shutil.rmtree(tmp, ignore_errors=True)
-
-
-def with_plugin(path: str) -> dict:
-    return {"PYTHONPATH": os.pathsep.join(p for p in (path, os.environ.get("PYTHONPATH")) if p)}
+    yield from install_plugin(tmp_path_factory, "example-thirdparty")
 
 
 @pytest.mark.slow

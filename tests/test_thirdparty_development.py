@@ -6,15 +6,11 @@ from __future__ import annotations
 
 import csv
 import json
-import os
-import shutil
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from tests.conftest import ROOT, run_cli
+from tests.conftest import ROOT, install_plugin, run_cli, with_plugin
 
 SOURCE = ROOT / "plugins" / "example-development"
 pytestmark = pytest.mark.slow  # pip installs the plugin and starts runs in subprocesses
@@ -22,17 +18,7 @@ pytestmark = pytest.mark.slow  # pip installs the plugin and starts runs in subp
 
 @pytest.fixture(scope="module")
 def onset_path(tmp_path_factory) -> str:
-    tmp = tmp_path_factory.mktemp("onset")
-    src, target = tmp / "src", tmp / "site"
-    shutil.copytree(SOURCE, src, ignore=shutil.ignore_patterns("build", "*.egg-info", "__pycache__"))
-    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", "--no-compile",
-                    "--target", str(target), str(src)], check=True, capture_output=True, text=True, timeout=120)
-    yield str(target)
-    shutil.rmtree(tmp, ignore_errors=True)
-
-
-def with_plugin(path: str) -> dict:
-    return {"PYTHONPATH": os.pathsep.join(p for p in (path, os.environ.get("PYTHONPATH")) if p)}
+    yield from install_plugin(tmp_path_factory, "example-development")
 
 
 def test_registered_and_validated(onset_path, tmp_path):
