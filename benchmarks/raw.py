@@ -13,6 +13,7 @@ a plugin may not.
 from __future__ import annotations
 
 import dataclasses
+import math
 import time
 from multiprocessing import get_context
 
@@ -129,6 +130,56 @@ def dart_loop(sim, body: Body, targets: np.ndarray) -> None:
                 q = robot.getPositions()
 
 
+def ode_loop(sim, body: Body, targets: np.ndarray) -> np.ndarray:
+    """The backend's world built afresh per episode (as it does), then per physics step the
+    V-REP servo's velocity per joint, each link's box against the floor, ``dWorldQuickStep``
+    and emptying the contact group: the calls an ODE episode needs, through the same ctypes
+    binding, without the framework's checks (targets' range, speeds, blow-ups).
+
+    ODE's velocity motor takes the servo law's velocity each step, so that law is part of the
+    engine's own loop here, as for DART. Returns every episode's final front point [P, 3].
+    """
+    import ctypes
+
+    from morphdev_plugins.ode import binding as B
+
+    lib, c, ep = sim._lib, sim.config, sim.episode
+    m = sim._model(body)
+    gain, dt = c.servo_p / float(ep.physics_dt), float(ep.physics_dt)
+    nc = len(m.control)
+    size, offset, nmax = ctypes.sizeof(B.dContact), B.dContact.geom.offset, c.max_contacts
+    base = ctypes.addressof(m.contacts)
+    step = lib.dWorldQuickStep if c.solver == "quickstep" else lib.dWorldStep
+    ends = np.zeros((len(targets), 3))
+    for e, rows in enumerate(targets):
+        w = sim._build(m, body.start_height, body.growth_setpoints)
+        servos = []
+        for k in m.control + m.growth:
+            joint = m.joints[k][2]
+            rev = joint.kind == "revolute"
+            servos.append((w.joints[k], lib.dJointGetHingeAngle if rev else lib.dJointGetSliderPosition,
+                           lib.dJointSetHingeParam if rev else lib.dJointSetSliderParam, float(joint.max_velocity)))
+        # a box whose centre is above its half diagonal cannot touch the floor (as the backend skips it)
+        pairs = [(lib.dBodyGetPosition(b), 0.5 * math.sqrt(sum(v * v for v in m.links[i][2])), g, b,
+                  base + i * nmax * size) for i, (g, b) in enumerate(zip(w.geoms, w.bodies))]
+        target = [0.0] * nc + [float(v) for v in body.growth_setpoints]
+        for row in [None] * bool(ep.preroll_steps) + list(rows):
+            if row is not None:
+                target[:nc] = [float(v) for v in row]
+            for _ in range(ep.preroll_steps if row is None else ep.substeps):
+                for i, (j, get, put, vmax) in enumerate(servos):
+                    put(j, B.dParamVel, min(vmax, max(-vmax, gain * (target[i] - get(j)))))
+                for at, reach, g, b, slot in pairs:
+                    if at[2] <= reach:
+                        for s in range(lib.dCollide(g, w.plane, nmax, slot + offset, size)):
+                            lib.dJointAttach(lib.dJointCreateContact(w.world, w.group, slot + s * size), b, None)
+                step(w.world, dt)
+                lib.dJointGroupEmpty(w.group)
+        ends[e] = sim._front(w, m)
+        w.destroy()
+    return ends
+
+
 def loops(engine: str) -> dict:
     """The raw loops of ``engine``: {label: (function(sim, body, targets), threads)}."""
     if engine == "mujoco":
@@ -141,12 +192,14 @@ def loops(engine: str) -> dict:
         return {"step loop": (pybullet_loop, 1)}
     if engine == "dart":
         return {"step loop": (dart_loop, 1)}
+    if engine == "ode":
+        return {"step loop": (ode_loop, 1)}
     raise ValueError(f"no raw loop for {engine}")
 
 
 def single_loop(engine: str):
     """The raw loop run in each of the two parallel processes (the 1-thread Python loop)."""
-    return {"mujoco": mujoco_python, "pybullet": pybullet_loop, "dart": dart_loop}[engine]
+    return {"mujoco": mujoco_python, "pybullet": pybullet_loop, "dart": dart_loop, "ode": ode_loop}[engine]
 
 
 def time_loop(fn, sim, body: Body, targets: np.ndarray) -> float:

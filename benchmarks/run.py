@@ -39,11 +39,11 @@ from .report import render, summary_line, write_section
 # The part of results.md this benchmark writes (the other benchmarks write theirs).
 BEGIN, END = "<!-- evaluation-benchmark -->", "<!-- /evaluation-benchmark -->"
 
-ENGINES = ("mujoco", "pybullet", "dart")
+ENGINES = ("mujoco", "pybullet", "dart", "ode")
 MORPHS = {"quadruped": 4, "octopod": 8}
 # Episodes per measurement: about a second of the engine's time at full growth.
-EPISODES = {"mujoco": 50, "pybullet": 16, "dart": 16}
-ENGINE_MODULES = {"mujoco": "mujoco", "pybullet": "pybullet", "dart": "dartpy"}
+EPISODES = {"mujoco": 50, "pybullet": 16, "dart": 16, "ode": 8}
+ENGINE_MODULES = {"mujoco": "mujoco", "pybullet": "pybullet", "dart": "dartpy", "ode": "libode (system library)"}
 
 
 def load() -> str:
@@ -54,7 +54,12 @@ def load() -> str:
 def importable(engine: str) -> bool:
     """Whether ``engine``'s Python module imports here."""
     try:
-        __import__(ENGINE_MODULES[engine])
+        if engine == "ode":  # a system library, loaded through the backend's ctypes binding
+            from morphdev_plugins.ode import binding
+
+            binding.load()
+        else:
+            __import__(ENGINE_MODULES[engine])
         return True
     except ImportError:
         return False
@@ -220,6 +225,12 @@ def versions(engines: list[str]) -> str:
     out = []
     for e in engines:
         try:
+            if e == "ode":
+                from morphdev_plugins.ode import binding
+
+                binding.load()
+                out.append(f"ODE {binding.version()}")
+                continue
             out.append(f"{names[e]} {version(names[e])}")
         except Exception:
             pass

@@ -121,3 +121,33 @@ def test_gaits_benchmark_runs_the_presets_episode_unless_told():
     assert gaits.parse_sets(["ode.seed=3", "ode.solver=step"], parser) == {"ode": {"seed": "3", "solver": "step"}}
     with pytest.raises(SystemExit):
         gaits.parse_sets(["seed=3"], parser)
+
+
+def test_the_raw_ode_loop_is_the_backends_episode():
+    """benchmarks/raw.py's ODE loop (the engine calls alone) ends every episode where the backend's
+    own does, bit for bit, with and without the preroll: the limit is the same physics."""
+    import dataclasses
+
+    import numpy as np
+
+    from benchmarks.raw import ode_loop
+    from morphdev.episode import EpisodeConfig
+    from morphdev.evaluator import SimulatorSpec
+    from morphdev.plugins import get_registry
+
+    try:
+        from morphdev_plugins.ode import binding
+
+        binding.load()
+    except ImportError as err:
+        pytest.skip(str(err))
+    body = get_registry().build("morphology", "legged", {}, "morph").body(0.5)
+    lo, hi = body.control_ranges()
+    targets = lo + np.random.default_rng(0).random((2, 30, body.n_controls)) * (hi - lo)
+    for preroll in (0, 10):
+        sim = SimulatorSpec("ode", {}, dataclasses.asdict(EpisodeConfig(preroll_steps=preroll))).build()
+        try:
+            ours = sim.simulate_batch(body, targets)
+            assert np.array_equal(ode_loop(sim, body, targets), ours.front_end), preroll
+        finally:
+            sim.close()
