@@ -255,8 +255,9 @@ def test_rescore_places_every_elite_again_on_the_grown_body(tmp_path):
                 module="morphdev_plugins.mapelites.rescore")
     assert r.returncode == 0, r.stderr
     same = json.loads((fixed / "rescored.json").read_text())
-    assert same["qd_score_after"] == same["qd_score_before"] and same["best_after"] == same["best_before"]
-    assert same["elites_after"] == same["elites_before"] and same["moved_cell"] == 0 and same["scored_elsewhere"] == 0
+    assert same["objective_changed"] == same["moved_cell"] == same["scored_elsewhere"] == 0  # bit for bit
+    assert same["qd_score_after"] == pytest.approx(same["qd_score_before"], rel=1e-12)  # summed in another order
+    assert same["best_after"] == same["best_before"] and same["elites_after"] == same["elites_before"]
     data, moved = archive(grown), json.loads((grown / "rescored.json").read_text())
     assert moved["scored_elsewhere"] == pytest.approx(np.mean(data["stage"] != 1.0)) and moved["scored_elsewhere"] > 0
     assert 0 < moved["elites_after"] <= moved["elites_before"] == len(data["cell"])

@@ -89,7 +89,7 @@ class ConditionsAnalyzer(Analyzer):
         runs_csv = out_dir / "runs.csv"
         written = []
         if not any(s.is_file() and s.resolve() == runs_csv.resolve() for s in sources):
-            write_runs_csv(runs, runs_csv, study.keys, study.setup)
+            write_runs_csv(runs, runs_csv, study.keys, study.setup, extra=list(cfg.columns))
         written.append(runs_csv)
         finals = {name: tables.final_values(rs, cfg.fitness) for name, rs in groups.items()}
         rows = _compare(groups, cfg.fitness, cfg)

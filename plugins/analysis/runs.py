@@ -303,8 +303,12 @@ def _natural(path: Path) -> list:
     return [int(p) if p.isdigit() else p for p in path.parts]
 
 
-def write_runs_csv(runs: list[Run], path: Path, keys: list[str] | None = None, setup: dict | None = None) -> None:
+def write_runs_csv(runs: list[Run], path: Path, keys: list[str] | None = None, setup: dict | None = None,
+                   extra: list[str] | None = None) -> None:
     """Every run's history rows beside its morph/variant/until/seed; a run without rows gets one empty row.
+
+    The history's columns are the core's, a development's (``dev_*``) and ``extra`` (more of
+    the runs' history columns an analysis compares, e.g. a QD learner's ``qd_score``).
 
     The variant columns (``keys``; default: those of the first run) sit between ``morph`` and
     ``until``: that is how :func:`read_runs_csv` tells them from the history's columns. The
@@ -316,6 +320,7 @@ def write_runs_csv(runs: list[Run], path: Path, keys: list[str] | None = None, s
     from .development import columns as development_columns
 
     history = HISTORY_FIELDS + development_columns(runs)  # a development's columns, when its runs have them
+    history += [c for c in extra or [] if c not in history]
     clash = set(keys) & set(RUN_FIELDS + history)
     if clash:
         raise ConfigError(f"variant key {', '.join(sorted(clash))} is also a runs.csv column; leave it out (--by)")
@@ -356,7 +361,8 @@ def read_runs_csv(path: Path) -> list[Run]:
         keys = names[start:stop]
         after = names.index("generations_expected") + 1
         constants = names[after:names.index("generation")] if "generation" in names[after:] else []
-        history = HISTORY_FIELDS + [n for n in names if n.startswith("dev_")]
+        # the history's columns: from `generation` on (the core's, a development's, any extra ones)
+        history = names[names.index("generation"):] if "generation" in names else HISTORY_FIELDS
         for row in reader:
             run = runs.get(row["run"])
             if run is None:

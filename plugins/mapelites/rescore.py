@@ -103,7 +103,8 @@ def rescore(run_dir: Path, stage: float = 1.0, overrides: list[str] | None = Non
         "best_before": float(np.max(data["objective"])),
         "best_after": float("nan") if after.obj_max is None else float(after.obj_max),
         "scored_elsewhere": float(np.mean(np.abs(np.asarray(data["stage"], dtype=float) - stage) > 1e-12)),
-        "moved_cell": moved / len(params), "unstable": int(invalid.sum()),
+        "moved_cell": moved / len(params),
+        "objective_changed": float(np.mean(objective != np.asarray(data["objective"]))), "unstable": int(invalid.sum()),
     }
 
 
