@@ -2,7 +2,7 @@
 # The quadruped's question on the authors' engine: +experiment=paper on ODE (with the
 # authors' 50 ms preroll), growth until G = 60 against the reference, 10 + 10 seeds, 300
 # generations, in five pieces of two seeds (4 runs, 2 one-core jobs at a time) so that each
-# piece finishes within a sitting of a machine that is not kept. Run it from a checkout of one
+# piece finishes within about two hours on a machine that is not kept. Run it from a checkout of one
 # fixed commit with that checkout's Python (as docs/scripts/fidelity_runs.sh says):
 #
 #   bash docs/scripts/ode_runs.sh .venv/bin/python ../ode-sweeps a b c d e
